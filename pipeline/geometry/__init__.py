@@ -1,0 +1,25 @@
+"""Geometry shared by fitting, metrics and rendering: lines, axes and rigid transforms."""
+
+from pipeline.geometry.lines import (
+    axis_angle_deg,
+    nearest_point_on_line,
+    point_line_distance,
+    unit,
+)
+from pipeline.geometry.transforms import (
+    invert,
+    make_transform,
+    rotation_about_axis,
+    transform_points,
+)
+
+__all__ = [
+    "axis_angle_deg",
+    "invert",
+    "make_transform",
+    "nearest_point_on_line",
+    "point_line_distance",
+    "rotation_about_axis",
+    "transform_points",
+    "unit",
+]

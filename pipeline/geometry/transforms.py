@@ -1,0 +1,50 @@
+"""Rigid transforms as 4x4 matrices, built on scipy's rotations."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
+
+from pipeline.geometry.lines import unit
+
+Array = NDArray[np.float64]
+
+
+def make_transform(rotation: Rotation | ArrayLike, translation: ArrayLike) -> Array:
+    """4x4 transforms from rotations (scipy ``Rotation`` or matrices) and translations.
+
+    Stacks broadcast: N rotations and N translations give (N, 4, 4).
+    """
+    matrix = rotation.as_matrix() if isinstance(rotation, Rotation) else np.asarray(rotation, float)
+    t = np.asarray(translation, dtype=np.float64)
+    shape = np.broadcast_shapes(matrix.shape[:-2], t.shape[:-1])
+    out = np.zeros((*shape, 4, 4))
+    out[..., :3, :3] = matrix
+    out[..., :3, 3] = t
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def invert(transform: ArrayLike) -> Array:
+    """Inverse of rigid transforms (..., 4, 4)."""
+    T = np.asarray(transform, dtype=np.float64)
+    R = T[..., :3, :3]
+    Rt = np.swapaxes(R, -1, -2)
+    return make_transform(Rt, -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3]))
+
+
+def transform_points(transform: ArrayLike, points: ArrayLike) -> Array:
+    """Apply a 4x4 transform to points (..., 3)."""
+    T = np.asarray(transform, dtype=np.float64)
+    p = np.asarray(points, dtype=np.float64)
+    return p @ T[:3, :3].T + T[:3, 3]
+
+
+def rotation_about_axis(direction: ArrayLike, point: ArrayLike, angles: ArrayLike) -> Array:
+    """Transforms (N, 4, 4) rotating by ``angles`` (rad) about the line through ``point``."""
+    d = unit(direction)
+    q = np.atleast_1d(np.asarray(angles, dtype=np.float64))
+    R = Rotation.from_rotvec(q[:, None] * d[None, :]).as_matrix()
+    p = np.asarray(point, dtype=np.float64)
+    return make_transform(R, p - R @ p)

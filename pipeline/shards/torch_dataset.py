@@ -1,0 +1,93 @@
+"""A PyTorch ``IterableDataset`` that streams shards one row group at a time.
+
+Memory stays bounded by one row group per worker whatever the dataset's size. Row groups
+are dealt round-robin to DataLoader workers; with ``shuffle`` their order (and the rows
+within each) is permuted per epoch from ``seed``. Fixed-size columns arrive as tensors
+shaped by the schema (``points``: frames x points x 3), other columns as Python values.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow.parquet as pq
+import torch
+from torch.utils.data import IterableDataset, get_worker_info
+
+from pipeline.shards.reader import ShardDataset, columns_to_numpy, open_dataset
+
+Sample = dict[str, Any]
+
+
+class ShardStream(IterableDataset[Sample]):
+    """Samples (or ready-made batches, with ``batch_size``) streamed from a dataset folder."""
+
+    def __init__(
+        self,
+        root: str | Path | ShardDataset,
+        split: str | Sequence[str] | None = None,
+        *,
+        columns: Sequence[str] | None = None,
+        batch_size: int | None = None,
+        shuffle: bool = False,
+        seed: int = 0,
+        transform: Callable[[Sample], Sample] | None = None,
+    ) -> None:
+        super().__init__()
+        self.dataset = root if isinstance(root, ShardDataset) else open_dataset(root, split)
+        self.columns = list(columns) if columns else self.dataset.schema.names
+        self.batch_size = batch_size
+        self.shuffle = shuffle
+        self.seed = seed
+        self.transform = transform
+        self.epoch = 0
+        self._units = self.dataset.row_groups()
+
+    def __len__(self) -> int:
+        rows = sum(rows for _, _, rows in self._units)
+        return rows if self.batch_size is None else -(-rows // self.batch_size)
+
+    def set_epoch(self, epoch: int) -> None:
+        """Change the shuffle of the next pass."""
+        self.epoch = epoch
+
+    def _my_units(self) -> list[tuple[Path, int, int]]:
+        units = list(self._units)
+        rng = np.random.default_rng((self.seed, self.epoch))
+        if self.shuffle:
+            units = [units[i] for i in rng.permutation(len(units))]
+        worker = get_worker_info()
+        if worker is not None:
+            units = units[worker.id :: worker.num_workers]
+        return units
+
+    def __iter__(self) -> Iterator[Sample]:
+        files: dict[Path, pq.ParquetFile] = {}
+        rng = np.random.default_rng((self.seed, self.epoch, 1))
+        for path, index, _ in self._my_units():
+            if path not in files:
+                files = {path: pq.ParquetFile(path)}  # keep one file open at a time
+            group = files[path].read_row_group(index, columns=self.columns)
+            arrays = columns_to_numpy(group, self.dataset.schema)
+            # Arrow's buffers are read-only; one copy per row group lets transforms work in place.
+            tensors = {k: torch.from_numpy(np.array(v)) if isinstance(v, np.ndarray) else v for k, v in arrays.items()}
+            order = rng.permutation(group.num_rows) if self.shuffle else np.arange(group.num_rows)
+            if self.batch_size is None:
+                for row in order:
+                    sample = {k: v[row] for k, v in tensors.items()}
+                    yield self.transform(sample) if self.transform else sample
+            else:
+                for start in range(0, len(order), self.batch_size):
+                    rows = order[start : start + self.batch_size]
+                    contiguous = bool(np.all(np.diff(rows) == 1))
+                    batch = {k: _take(v, rows, contiguous) for k, v in tensors.items()}
+                    yield self.transform(batch) if self.transform else batch
+
+
+def _take(values: torch.Tensor | list[Any], rows: np.ndarray, contiguous: bool) -> torch.Tensor | list[Any]:
+    if isinstance(values, torch.Tensor):
+        return values[int(rows[0]) : int(rows[-1]) + 1] if contiguous else values[torch.from_numpy(rows)]
+    return [values[i] for i in rows]
