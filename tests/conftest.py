@@ -44,7 +44,9 @@ def make_joint(kind: str = "revolute", frames: int = 12, **overrides: object) ->
     return Joint(**fields)  # type: ignore[arg-type]
 
 
-def make_oksm(frames: int = 12, kinds: tuple[str, ...] = ("revolute", "prismatic"), category: str = "fridge") -> OKSM:
+def make_oksm(
+    frames: int = 12, kinds: tuple[str, ...] = ("revolute", "prismatic"), category: str = "fridge"
+) -> OKSM:
     """A valid OKSM with one joint per entry of ``kinds``."""
     return OKSM(
         object_id="obj-1",

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from pipeline.io import atomic_write_text
 from pipeline.evaluation.metrics import SampleComparison
+from pipeline.io import atomic_write_text
 from pipeline.oksm import JointType
 
 #: Axis slots reported separately, as in the paper's tables.
@@ -43,7 +43,12 @@ def proportion_ci(flags: Sequence[bool], level: float = 0.95) -> dict[str, float
         return {"mean": None, "ci95_low": None, "ci95_high": None, "n": 0}
     successes = int(sum(bool(f) for f in flags))
     interval = stats.binomtest(successes, n).proportion_ci(confidence_level=level, method="wilson")
-    return {"mean": successes / n, "ci95_low": float(interval.low), "ci95_high": float(interval.high), "n": n}
+    return {
+        "mean": successes / n,
+        "ci95_low": float(interval.low),
+        "ci95_high": float(interval.high),
+        "n": n,
+    }
 
 
 def _block(samples: Sequence[SampleComparison]) -> dict[str, Any]:

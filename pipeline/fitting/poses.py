@@ -54,9 +54,7 @@ def _fit(
     config: FitConfig,
 ) -> ModelFit:
     translation_residuals = np.linalg.norm(predicted[:, :3, 3] - poses[:, :3, 3], axis=1)
-    rotation_error = Rotation.from_matrix(predicted[:, :3, :3]).inv() * Rotation.from_matrix(
-        poses[:, :3, :3]
-    )
+    rotation_error = Rotation.from_matrix(predicted[:, :3, :3]).inv() * Rotation.from_matrix(poses[:, :3, :3])
     rotation_residuals = rotation_error.magnitude()
     log_likelihood, inliers = _log_likelihood(
         translation_residuals, rotation_residuals, poses[:, :3, 3], config

@@ -48,7 +48,11 @@ def fit_labelled(tracks: Sequence[tuple[Path, ModelName]], config: FitConfig) ->
 def confusion(results: Sequence[TrackResult]) -> dict[str, dict[str, int]]:
     """Counts of label (rows) against selected model (columns)."""
     counts = Counter((r.label, r.fit.model) for r in results)
-    return {true: {pred: counts[(true, pred)] for pred in MODELS} for true in MODELS if any(r.label == true for r in results)}
+    return {
+        true: {pred: counts[(true, pred)] for pred in MODELS}
+        for true in MODELS
+        if any(r.label == true for r in results)
+    }
 
 
 def confusion_text(table: dict[str, dict[str, int]]) -> str:
@@ -66,7 +70,9 @@ def summary(results: Sequence[TrackResult], root: Path) -> dict[str, Any]:
     return {
         "tracks": len(results),
         "accuracy": proportion_ci([r.correct for r in results]),
-        "per_folder_accuracy": {name: proportion_ci(flags)["mean"] for name, flags in sorted(folders.items())},
+        "per_folder_accuracy": {
+            name: proportion_ci(flags)["mean"] for name, flags in sorted(folders.items())
+        },
         "confusion": confusion(results),
         "wrong": [r.path.relative_to(root).as_posix() for r in results if not r.correct],
     }
@@ -96,8 +102,14 @@ def plot(results: Sequence[TrackResult], path: Path, per_class: int = 3) -> None
         ax.set_title(f"{r.path.parent.name}/{r.path.name}\nlabel {r.label}, fit {r.fit.model}", fontsize=8)
         ax.legend(fontsize=6)
         centre, half = points.mean(axis=0), 0.6 * float(np.ptp(points, axis=0).max())
-        ax.set(xlim=(centre[0] - half, centre[0] + half), ylim=(centre[1] - half, centre[1] + half),
-               zlim=(centre[2] - half, centre[2] + half), xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
+        ax.set(
+            xlim=(centre[0] - half, centre[0] + half),
+            ylim=(centre[1] - half, centre[1] + half),
+            zlim=(centre[2] - half, centre[2] + half),
+            xlabel="x (m)",
+            ylabel="y (m)",
+            zlabel="z (m)",
+        )
         ax.set_box_aspect((1, 1, 1))  # equal scales: a drawer's track looks as straight as it is
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)

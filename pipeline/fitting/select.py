@@ -76,7 +76,9 @@ def poses_from_point_tracks(tracks: ArrayLike) -> Array:
         raise TrackError(f"point tracks: expected shape (N, M >= 3, 3), got {array.shape}")
     centroids = array.mean(axis=1)
     reference = array[0] - centroids[0]
-    rotations = [Rotation.align_vectors(frame - c, reference)[0] for frame, c in zip(array, centroids, strict=True)]
+    rotations = [
+        Rotation.align_vectors(frame - c, reference)[0] for frame, c in zip(array, centroids, strict=True)
+    ]
     return make_transform(Rotation.concatenate(rotations), centroids)
 
 

@@ -27,9 +27,7 @@ class JointType(enum.StrEnum):
             return cls(str(value))
         except ValueError:
             known = ", ".join(t.value for t in cls)
-            raise OKSMValidationError(
-                field_name, f"unknown joint type {value!r} (known: {known})"
-            ) from None
+            raise OKSMValidationError(field_name, f"unknown joint type {value!r} (known: {known})") from None
 
 
 def _vector(value: ArrayLike, length: int, name: str) -> NDArray[np.float64]:

@@ -64,7 +64,9 @@ def joint_from_dict(data: Mapping[str, Any]) -> Joint:
         direction=np.asarray(data["direction"], dtype=np.float64),
         position=np.asarray(data["position"], dtype=np.float64),
         states=np.asarray(data["states"], dtype=np.float64),
-        limits=tuple(data["limits"]),  # type: ignore[arg-type]
+        limits=(float(data["limits"][0]), float(data["limits"][-1]))
+        if len(data["limits"]) == 2
+        else data["limits"],
         contact_pose=pose_matrix,
         link=str(data.get("link") or ""),
     )

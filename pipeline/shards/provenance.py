@@ -37,7 +37,10 @@ def git_commit(cwd: str | Path | None = None) -> str:
         ).stdout.strip()
         dirty = subprocess.run(
             ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=cwd, capture_output=True, text=True, check=True,
+            cwd=cwd,
+            capture_output=True,
+            text=True,
+            check=True,
         ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -58,7 +61,9 @@ class Provenance:
     """Commit of the code that wrote the data."""
 
     @classmethod
-    def collect(cls, inputs: Iterable[str | Path] = (), params: Mapping[str, Any] | None = None) -> Provenance:
+    def collect(
+        cls, inputs: Iterable[str | Path] = (), params: Mapping[str, Any] | None = None
+    ) -> Provenance:
         """Hash ``inputs`` and record the current commit."""
         return cls(
             inputs={str(p): hash_path(p) for p in inputs},

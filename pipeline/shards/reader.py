@@ -133,7 +133,11 @@ def columns_to_numpy(table: pa.Table, schema: pa.Schema) -> dict[str, np.ndarray
         shape = field_shape(field)
         if shape is not None:
             out[name] = fixed_array(column, shape)
-        elif pa.types.is_integer(field.type) or pa.types.is_floating(field.type) or pa.types.is_boolean(field.type):
+        elif (
+            pa.types.is_integer(field.type)
+            or pa.types.is_floating(field.type)
+            or pa.types.is_boolean(field.type)
+        ):
             out[name] = column.to_numpy()
         else:
             out[name] = column.to_pylist()
@@ -152,7 +156,9 @@ def open_shards(files: Sequence[str | Path], table: str, version: int | None = N
     return ShardDataset(files=paths, schema=schemas[0], table=table, info=None)
 
 
-def open_dataset(root: str | Path, split: str | Sequence[str] | None = None, version: int | None = None) -> ShardDataset:
+def open_dataset(
+    root: str | Path, split: str | Sequence[str] | None = None, version: int | None = None
+) -> ShardDataset:
     """Open a dataset folder (``meta/info.json`` + split folders), one split, several, or all."""
     root = Path(root)
     info = DatasetInfo.read(root)

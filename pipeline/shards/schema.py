@@ -137,9 +137,7 @@ def _field(spec: Mapping[str, Any], dims: Mapping[str, int], where: str) -> pa.F
 def load_schema(name: str, version: int | None = None) -> TableSchema:
     """Read ``schemas/<name>.v<version>.json`` (the newest version when none is named)."""
     if version is None:
-        candidates = sorted(
-            SCHEMAS_DIR.glob(f"{name}.v*.json"), key=lambda p: int(p.stem.rsplit(".v", 1)[1])
-        )
+        candidates = sorted(SCHEMAS_DIR.glob(f"{name}.v*.json"), key=lambda p: int(p.stem.rsplit(".v", 1)[1]))
         if not candidates:
             raise SchemaError(f"{SCHEMAS_DIR}: no schema file for table {name!r}")
         path = candidates[-1]

@@ -29,20 +29,30 @@ class _Moments:
         self.high = np.full(width, -np.inf)
 
     def add(self, values: np.ndarray) -> None:
-        values = values.astype(np.float64, copy=False)
+        if not np.isfinite(values).all():
+            values = values[np.isfinite(values).all(axis=1)]
+            if not len(values):
+                return
         self.count += len(values)
-        self.total += values.sum(axis=0)
-        self.squares += np.square(values).sum(axis=0)
         self.low = np.minimum(self.low, values.min(axis=0))
         self.high = np.maximum(self.high, values.max(axis=0))
+        wide = values.astype(np.float64)
+        self.total += wide.sum(axis=0)
+        wide *= wide
+        self.squares += wide.sum(axis=0)
 
     def result(self) -> dict[str, Any]:
         if self.count == 0:
             return {"count": 0}
         mean = self.total / self.count
         std = np.sqrt(np.maximum(self.squares / self.count - mean**2, 0.0))
-        return {"count": self.count, "mean": mean.tolist(), "std": std.tolist(),
-                "min": self.low.tolist(), "max": self.high.tolist()}
+        return {
+            "count": self.count,
+            "mean": mean.tolist(),
+            "std": std.tolist(),
+            "min": self.low.tolist(),
+            "max": self.high.tolist(),
+        }
 
 
 class ColumnStats:
@@ -64,10 +74,7 @@ class ColumnStats:
         """Fold a table's rows into the statistics."""
         for name, moments in self._moments.items():
             values = fixed_array(table.column(name), self._shapes[name])
-            values = values.reshape(-1, self._shapes[name][-1])
-            finite = values[np.all(np.isfinite(values), axis=1)]
-            if len(finite):
-                moments.add(finite)
+            moments.add(values.reshape(-1, self._shapes[name][-1]))
         for name, counter in self._counts.items():
             if counter is not None and len(counter) <= MAX_DISTINCT:
                 counter.update(table.column(name).to_pylist())

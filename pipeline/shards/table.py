@@ -48,7 +48,9 @@ def rows_to_table(rows: Sequence[Mapping[str, Any]], schema: pa.Schema, first_ro
         try:
             columns.append(pa.array(values, type=field.type))
         except (pa.ArrowInvalid, pa.ArrowTypeError, TypeError, ValueError) as error:
-            raise RowError(f"rows {first_row}..{first_row + len(rows) - 1}, field {field.name!r}: {error}") from None
+            raise RowError(
+                f"rows {first_row}..{first_row + len(rows) - 1}, field {field.name!r}: {error}"
+            ) from None
     extra = sorted({key for row in rows for key in row} - set(schema.names))
     if extra:
         raise RowError(f"rows {first_row}..: fields not in schema: {extra}")

@@ -73,7 +73,10 @@ class ShardStream(IterableDataset[Sample]):
             group = files[path].read_row_group(index, columns=self.columns)
             arrays = columns_to_numpy(group, self.dataset.schema)
             # Arrow's buffers are read-only; one copy per row group lets transforms work in place.
-            tensors = {k: torch.from_numpy(np.array(v)) if isinstance(v, np.ndarray) else v for k, v in arrays.items()}
+            tensors = {
+                k: torch.from_numpy(np.array(v)) if isinstance(v, np.ndarray) else v
+                for k, v in arrays.items()
+            }
             order = rng.permutation(group.num_rows) if self.shuffle else np.arange(group.num_rows)
             if self.batch_size is None:
                 for row in order:

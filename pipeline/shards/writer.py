@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import json
 import logging
-import os
 import shutil
 from collections import Counter
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -51,7 +51,9 @@ class ShardWriter:
     ) -> None:
         self.root = Path(root)
         self.split = split
-        self.schema = schema.with_metadata({**(schema.metadata or {}), META_PROVENANCE: provenance.to_json().encode()})
+        self.schema = schema.with_metadata(
+            {**(schema.metadata or {}), META_PROVENANCE: provenance.to_json().encode()}
+        )
         self.target_shard_bytes = target_shard_bytes
         self.row_group_rows = row_group_rows
         self.compression_level = compression_level
@@ -63,6 +65,7 @@ class ShardWriter:
         self._buffered = 0
         self._writer: pq.ParquetWriter | None = None
         self._temporary: Path | None = None
+        self._stats_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="shard-stats")
 
     def write_rows(self, rows: Sequence[Mapping[str, Any]]) -> None:
         """Append rows given as dicts (NumPy arrays for the fixed-size fields)."""
@@ -80,15 +83,17 @@ class ShardWriter:
             self._flush(self.row_group_rows)
 
     def _flush(self, rows: int) -> None:
-        table = pa.concat_tables(self._buffer).combine_chunks()
+        table = pa.concat_tables(self._buffer)  # zero-copy: slices share the buffers
         group, rest = table.slice(0, rows), table.slice(rows)
         self._buffer, self._buffered = ([rest] if rest.num_rows else []), rest.num_rows
         if self._writer is None:
             self._open()
         assert self._writer is not None and self._temporary is not None
+        # Statistics of this row group in a thread while Parquet encodes it (both drop the GIL).
+        pending = self._stats_pool.submit(self.stats.add, group)
         self._writer.write_table(group, row_group_size=rows)
+        pending.result()
         self.rows += group.num_rows
-        self.stats.add(group)
         if "category" in group.column_names:
             self.per_category.update(group.column("category").to_pylist())
         if self._temporary.stat().st_size >= self.target_shard_bytes:
@@ -100,15 +105,18 @@ class ShardWriter:
         self._temporary = final.with_name(f".{final.name}.tmp")
         indexed = [name for name in INDEXED_COLUMNS if name in self.schema.names]
         self._writer = pq.ParquetWriter(
-            self._temporary, self.schema, compression=COMPRESSION,
-            compression_level=self.compression_level, write_statistics=indexed or False,
+            self._temporary,
+            self.schema,
+            compression=COMPRESSION,
+            compression_level=self.compression_level,
+            write_statistics=indexed or False,
         )
 
     def _finish_shard(self) -> None:
         assert self._writer is not None and self._temporary is not None
         self._writer.close()
         final = self._temporary.with_name(self._temporary.name[1:].removesuffix(".tmp"))
-        os.replace(self._temporary, final)
+        self._temporary.replace(final)
         self.shards.append(final)
         log.info("wrote %s", final)
         self._writer, self._temporary = None, None
@@ -119,6 +127,7 @@ class ShardWriter:
             self._flush(self._buffered)
         if self._writer is not None:
             self._finish_shard()
+        self._stats_pool.shutdown()
         return self.shards
 
     def abort(self) -> None:
@@ -128,6 +137,7 @@ class ShardWriter:
         if self._temporary is not None:
             self._temporary.unlink(missing_ok=True)
         self._writer, self._temporary, self._buffer, self._buffered = None, None, [], 0
+        self._stats_pool.shutdown()
 
     def info(self) -> SplitInfo:
         """Counts and files of what was written."""
@@ -180,7 +190,12 @@ class DatasetWriter:
         """Append rows to a split."""
         self.split(split).write_rows(rows)
 
-    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None, tb: TracebackType | None) -> None:
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
         if error is not None:
             for writer in self.splits.values():
                 writer.abort()
@@ -203,6 +218,6 @@ class DatasetWriter:
         old = self.root.with_name(f".{self.root.name}.old")
         shutil.rmtree(old, ignore_errors=True)
         if self.root.exists():
-            os.replace(self.root, old)
-        os.replace(self.staging, self.root)
+            self.root.replace(old)
+        self.staging.replace(self.root)
         shutil.rmtree(old, ignore_errors=True)

@@ -110,8 +110,13 @@ def test_dvc_metrics_show_reads_the_file(tmp_path: Path) -> None:
     subprocess.run(["dvc", "init", "-q"], cwd=tmp_path, check=True)
     write_metrics(summarize(samples), tmp_path / "metrics.json")
     (tmp_path / "dvc.yaml").write_text("metrics:\n  - metrics.json\n")
-    shown = subprocess.run(["dvc", "metrics", "show", "--json"], cwd=tmp_path, check=True,
-                           capture_output=True, text=True).stdout
+    shown = subprocess.run(
+        ["dvc", "metrics", "show", "--json"],
+        cwd=tmp_path,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     data = json.loads(shown)
     values = next(iter(data.values()))["data"]["metrics.json"]["data"]
     assert values["overall"]["dof_accuracy"]["mean"] == 1.0

@@ -18,7 +18,9 @@ def test_classification_on_labelled_real_tracks(realdata: Path) -> None:
     results = fit_labelled(tracks, FitConfig())
     metrics = summary(results, root)
     print("\n" + confusion_text(metrics["confusion"]))
-    print(f"accuracy {metrics['accuracy']['mean']:.3f} on {metrics['tracks']} tracks; wrong: {metrics['wrong']}")
+    print(
+        f"accuracy {metrics['accuracy']['mean']:.3f} on {metrics['tracks']} tracks; wrong: {metrics['wrong']}"
+    )
     assert metrics["accuracy"]["mean"] >= 0.95
     assert {label for _, label in tracks} == {"revolute", "prismatic"}
 

@@ -32,7 +32,7 @@ def _scene(seed: int, kind: str, frames: int = 60) -> tuple[np.ndarray, np.ndarr
     rng = np.random.default_rng(seed)
     direction = rng.normal(size=3)
     direction /= np.linalg.norm(direction)
-    point = rng.uniform(-0.5, 0.5, 3) + [0.0, 0.0, 1.5]
+    point = rng.uniform(-0.5, 0.5, 3) + np.array([0.0, 0.0, 1.5])
     start = make_transform(Rotation.random(random_state=seed), point + rng.uniform(-0.4, 0.4, 3))
     if kind == "revolute":
         states = np.linspace(0.0, rng.uniform(np.radians(30), np.radians(110)), frames)
@@ -55,10 +55,12 @@ def test_pose_fit_sweep_of_axes(kind: str) -> None:
         assert best.direction is not None and best.position is not None
         worst_direction = max(worst_direction, float(axis_angle_deg(best.direction, direction)))
         if kind == "revolute":
-            worst_position = max(worst_position, float(point_line_distance(reference, best.position, best.direction)))
+            worst_position = max(
+                worst_position, float(point_line_distance(reference, best.position, best.direction))
+            )
         # States are relative to frame 0, whose own noise (1 mm a side) they all carry.
         np.testing.assert_allclose(best.states, states, atol=np.radians(2) if kind == "revolute" else 0.008)
-    print(f"{kind}: worst direction error {worst_direction:.3f} deg, worst position error {worst_position * 1000:.2f} mm")
+    print(f"{kind}: worst direction {worst_direction:.3f} deg, worst position {worst_position * 1000:.2f} mm")
     assert worst_direction < 1.0
     assert worst_position < 0.005
 
@@ -104,7 +106,7 @@ def test_single_point_circle_robust_to_outliers() -> None:
 
 def test_straight_point_track_is_prismatic() -> None:
     rng = np.random.default_rng(3)
-    points = np.outer(np.linspace(0, 0.4, 100), [0.6, 0.0, 0.8]) + [0.1, 0.2, 1.0]
+    points = np.outer(np.linspace(0, 0.4, 100), [0.6, 0.0, 0.8]) + np.array([0.1, 0.2, 1.0])
     fit = fit_point_track(points + rng.normal(scale=NOISE_M, size=points.shape))
     assert fit.model == "prismatic"
     assert fit.best.states[-1] == pytest.approx(0.4, abs=0.005)
@@ -123,7 +125,11 @@ def test_short_arc_is_not_taken_for_a_hinge_without_orientation() -> None:
 
 @pytest.mark.parametrize(
     ("track", "words"),
-    [(np.zeros((2, 3)), "at least 4 frames"), (np.full((10, 3), np.nan), "NaN"), (np.zeros((10, 2, 3)), "M >= 3")],
+    [
+        (np.zeros((2, 3)), "at least 4 frames"),
+        (np.full((10, 3), np.nan), "NaN"),
+        (np.zeros((10, 2, 3)), "M >= 3"),
+    ],
 )
 def test_bad_tracks_are_refused(track: np.ndarray, words: str) -> None:
     with pytest.raises(TrackError, match=words):

@@ -51,12 +51,22 @@ def test_joint_validation_names_field(overrides: dict[str, object], field: str, 
 
 
 def test_with_unit_direction_normalises_but_refuses_zero() -> None:
-    joint = Joint.with_unit_direction(direction=[0.0, 3.0, 4.0], type="revolute", position=[0, 0, 0],
-                                      states=[0.0, 0.1], limits=(0.0, 0.1))
+    joint = Joint.with_unit_direction(
+        direction=[0.0, 3.0, 4.0],
+        type="revolute",
+        position=[0, 0, 0],
+        states=[0.0, 0.1],
+        limits=(0.0, 0.1),
+    )
     np.testing.assert_allclose(joint.direction, [0.0, 0.6, 0.8])
     with pytest.raises(OKSMValidationError, match="zero vector"):
-        Joint.with_unit_direction(direction=[0, 0, 0], type="revolute", position=[0, 0, 0],
-                                  states=[0.0], limits=(0.0, 0.0))
+        Joint.with_unit_direction(
+            direction=[0, 0, 0],
+            type="revolute",
+            position=[0, 0, 0],
+            states=[0.0],
+            limits=(0.0, 0.0),
+        )
 
 
 def test_states_of_wrong_length_are_refused() -> None:

@@ -138,7 +138,9 @@ def test_wrong_version_and_missing_column_are_refused(tmp_path: Path, dataset_ro
     table = pq.read_table(source)
     old = table.replace_schema_metadata({**table.schema.metadata, META_SCHEMA_VERSION: b"0"})
     pq.write_table(old, tmp_path / "old.parquet")
-    with pytest.raises(ShardError, match=r"old.parquet: schema 'sequence' version 0, this reader needs version 1"):
+    with pytest.raises(
+        ShardError, match=r"old.parquet: schema 'sequence' version 0, this reader needs version 1"
+    ):
         check_shard(tmp_path / "old.parquet", "sequence")
     dropped = table.drop_columns(["point_link"]).replace_schema_metadata(table.schema.metadata)
     pq.write_table(dropped, tmp_path / "dropped.parquet")
@@ -152,9 +154,12 @@ def test_failing_writer_leaves_no_valid_partial_shard_and_keeps_old_dataset(tmp_
     root = _write(tmp_path / "sim", rows=20, row_group_rows=8)
     before = {p.name: p.read_bytes() for p in (root / "train").iterdir()}
     provenance = Provenance()
-    with pytest.raises(RuntimeError, match="worker died"), DatasetWriter(
-        root, "sequence", DIMS, provenance, row_group_rows=8, target_shard_bytes=1 << 30
-    ) as writer:
+    with (
+        pytest.raises(RuntimeError, match="worker died"),
+        DatasetWriter(
+            root, "sequence", DIMS, provenance, row_group_rows=8, target_shard_bytes=1 << 30
+        ) as writer,
+    ):
         writer.write_rows("train", sample_rows(20))  # two row groups flushed into a shard in progress
         raise RuntimeError("worker died")
     assert {p.name: p.read_bytes() for p in (root / "train").iterdir()} == before
@@ -168,8 +173,9 @@ def test_failing_writer_leaves_no_valid_partial_shard_and_keeps_old_dataset(tmp_
 def test_bad_row_names_row_and_field(tmp_path: Path) -> None:
     rows = sample_rows(3)
     rows[2]["points"] = np.zeros((12, 10, 3), np.float32)
-    with pytest.raises(RowError, match=r"row 2, field 'points': shape \(12, 10, 3\)"), DatasetWriter(
-        tmp_path / "d", "sequence", DIMS, Provenance()
-    ) as writer:
+    with (
+        pytest.raises(RowError, match=r"row 2, field 'points': shape \(12, 10, 3\)"),
+        DatasetWriter(tmp_path / "d", "sequence", DIMS, Provenance()) as writer,
+    ):
         writer.write_rows("train", rows)
     assert not (tmp_path / "d").exists()

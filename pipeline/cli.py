@@ -1,0 +1,103 @@
+"""The ``oksm`` command: what users run by hand on fits, OKSM files, schemas and shards."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+
+def _fit(args: argparse.Namespace) -> int:
+    from pipeline.fitting import FitConfig, fit_track
+    from pipeline.fitting.tracks import read_track
+
+    config = FitConfig(sigma_position=args.sigma_position, min_revolute_sweep_deg=args.min_sweep)
+    for path in args.tracks:
+        track = read_track(path)
+        fit = fit_track(track, config)
+        best = fit.best
+        scores = ", ".join(f"{name} {score:.1f}" for name, score in fit.scores.items())
+        print(f"{path}: {fit.model} (BIC: {scores}; rms {best.rms * 1000:.1f} mm)")
+        if best.direction is not None and best.position is not None:
+            unit = "deg" if best.model == "revolute" else "m"
+            span = np.degrees(np.ptp(best.states)) if unit == "deg" else np.ptp(best.states)
+            print(
+                f"  axis direction {np.round(best.direction, 4).tolist()} through "
+                f"{np.round(best.position, 4).tolist()}; range {span:.3f} {unit}"
+            )
+    return 0
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from pipeline.oksm import OKSMValidationError, load_json
+
+    failures = 0
+    for path in args.files:
+        try:
+            oksm = load_json(path)
+            print(f"{path}: ok ({oksm.category}, {oksm.dof} joints, {oksm.frames} frames)")
+        except OKSMValidationError as error:
+            print(error, file=sys.stderr)
+            failures += 1
+    return 1 if failures else 0
+
+
+def _schema(args: argparse.Namespace) -> int:
+    from pipeline.shards import load_schema
+
+    schema = load_schema(args.table)
+    print(f"{schema.name} v{schema.version}: {schema.description}")
+    for spec in schema.fields:
+        kind = spec["type"] if isinstance(spec["type"], str) else json.dumps(spec["type"])[:60]
+        print(f"  {spec['name']:20s} {kind:30s} {spec.get('unit') or '':8s} {spec.get('description', '')}")
+    return 0
+
+
+def _shards(args: argparse.Namespace) -> int:
+    from pipeline.shards import ShardError, open_dataset
+
+    try:
+        dataset = open_dataset(args.root)
+    except (ShardError, FileNotFoundError, ValueError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    info = dataset.info
+    assert info is not None
+    print(f"{args.root}: table {info.table} v{info.schema_version}, dimensions {info.dimensions}")
+    for name, split in info.splits.items():
+        print(
+            f"  {name:6s} {split.samples:7d} samples in {len(split.shards)} shard(s), "
+            f"{split.bytes / 1e6:.1f} MB; per category {split.per_category}"
+        )
+    print(f"  every shard checked against schemas/{info.table}.v{info.schema_version}.json")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``oksm`` console command."""
+    parser = argparse.ArgumentParser(prog="oksm", description="OKSM pipeline tools.")
+    commands = parser.add_subparsers(dest="command", required=True)
+    fit = commands.add_parser("fit", help="classify and fit joint tracks (x y z [qx qy qz qw] per line)")
+    fit.add_argument("tracks", nargs="+", type=Path)
+    fit.add_argument("--sigma-position", type=float, default=0.005, help="noise floor, m")
+    fit.add_argument("--min-sweep", type=float, default=20.0, help="point tracks: least hinge sweep, deg")
+    fit.set_defaults(run=_fit)
+    validate = commands.add_parser("validate", help="check OKSM JSON files")
+    validate.add_argument("files", nargs="+", type=Path)
+    validate.set_defaults(run=_validate)
+    schema = commands.add_parser("schema", help="print a table's fields, units and meaning")
+    schema.add_argument("table", choices=["sequence", "frame", "oksm"])
+    schema.set_defaults(run=_schema)
+    shards = commands.add_parser("shards", help="summarise and check a dataset folder")
+    shards.add_argument("root", type=Path)
+    shards.set_defaults(run=_shards)
+    args = parser.parse_args(argv)
+    return int(args.run(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,39 @@
+"""End to end: `dvc repro` of this repository in a fresh copy, then `dvc metrics show`."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import REPO, require
+
+
+@pytest.mark.slow
+def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
+    shared = require(REPO.parent / "shared")
+    work = tmp_path / "repo"
+    tracked = subprocess.run(
+        ["git", "ls-files"], cwd=REPO, check=True, capture_output=True, text=True
+    ).stdout.split()
+    for name in tracked:
+        if (REPO / name).is_file():
+            (work / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(REPO / name, work / name)
+    (tmp_path / "shared").symlink_to(shared)  # params name ../shared/realdata
+    (work / "metrics" / "fit_tracks.json").unlink(missing_ok=True)
+    subprocess.run(["git", "init", "-q"], cwd=work, check=True)
+    result = subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+    metrics = json.loads((work / "metrics" / "fit_tracks.json").read_text())
+    assert metrics["accuracy"]["mean"] >= 0.95
+    assert (work / "plots" / "fit_tracks" / "tracks.png").stat().st_size > 10_000
+    shown = subprocess.run(
+        ["dvc", "metrics", "show"], cwd=work, capture_output=True, text=True, check=True
+    ).stdout
+    assert "accuracy.mean" in shown
+    again = subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True).stdout
+    assert "didn't change" in again or "up to date" in again.lower()
