@@ -11,8 +11,9 @@ PYTHON=${PYTHON:-python3.11}
 command -v "$PYTHON" >/dev/null || PYTHON=python3
 
 # --- System packages the stages load at run time -----------------------------------------
-# libusb-1.0-0: open3d imports it; libvulkan1: SAPIEN's renderer; git: provenance of shards.
-system_packages=(libusb-1.0-0 libvulkan1 git)
+# libusb-1.0-0: open3d imports it; libvulkan1: SAPIEN's renderer; libllvm15: the software
+# Vulkan driver below; git: provenance of shards.
+system_packages=(libusb-1.0-0 libvulkan1 libllvm15 git)
 missing=()
 for package in "${system_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
@@ -27,6 +28,33 @@ if ((${#missing[@]})); then
     exit 1
   fi
 fi
+
+# --- Software Vulkan driver for machines without a GPU ------------------------------------
+# SAPIEN 3 refuses Debian 12's Mesa 22 lavapipe; Mesa 25 from bookworm-backports works. It is
+# unpacked into .cache/mesa (the system is not changed) and named by an ICD file there, which
+# the renderer uses when no GPU driver is found (VK_ICD_FILENAMES is set below only then).
+mesa=.cache/mesa
+if [ ! -f "$mesa/lvp_icd.json" ] && command -v apt-get >/dev/null; then
+  echo "setup: fetching Mesa lavapipe (bookworm-backports) into $mesa"
+  apt_dir=$(mktemp -d)
+  mkdir -p "$apt_dir/lists/partial" "$apt_dir/cache/archives/partial" "$mesa"
+  echo "deb http://deb.debian.org/debian bookworm-backports main" > "$apt_dir/sources.list"
+  apt_options=(-o "Dir::Etc::SourceList=$apt_dir/sources.list" -o Dir::Etc::SourceParts=/dev/null
+               -o "Dir::State::Lists=$apt_dir/lists" -o "Dir::Cache=$apt_dir/cache")
+  if apt-get "${apt_options[@]}" update -qq && (cd "$apt_dir" && apt-get "${apt_options[@]}" download -qq mesa-vulkan-drivers/bookworm-backports 2>/dev/null); then
+    dpkg -x "$apt_dir"/mesa-vulkan-drivers_*.deb "$mesa/root"
+    library=$(find "$PWD/$mesa/root" -name libvulkan_lvp.so | head -1)
+    printf '{"file_format_version": "1.0.0", "ICD": {"library_path": "%s", "api_version": "1.3.0"}}\n' "$library" > "$mesa/lvp_icd.json"
+  else
+    echo "setup: could not fetch Mesa lavapipe; SAPIEN needs a GPU driver then" >&2
+  fi
+  rm -rf "$apt_dir"
+fi
+gpu_driver() { ls /usr/share/vulkan/icd.d/ /etc/vulkan/icd.d/ 2>/dev/null | grep -qi nvidia || ls /dev/dri/renderD* >/dev/null 2>&1; }
+if [ -f "$mesa/lvp_icd.json" ] && [ -z "${VK_ICD_FILENAMES:-}" ] && ! gpu_driver; then
+  export VK_ICD_FILENAMES="$PWD/$mesa/lvp_icd.json"
+fi
+export MESA_SHADER_CACHE_DIR="$PWD/.cache/mesa-shaders"
 
 # --- Python environment -------------------------------------------------------------------
 stamp=.venv/.setup-stamp
