@@ -76,7 +76,7 @@ class ColumnStats:
             values = fixed_array(table.column(name), self._shapes[name])
             moments.add(values.reshape(-1, self._shapes[name][-1]))
         for name, counter in self._counts.items():
-            if counter is not None and len(counter) <= MAX_DISTINCT:
+            if len(counter) <= MAX_DISTINCT:  # past that, counts stop (ids, free text)
                 counter.update(table.column(name).to_pylist())
 
     def result(self) -> dict[str, Any]:
