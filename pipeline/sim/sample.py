@@ -1,0 +1,177 @@
+"""One simulated sample: build the object, plan the demonstration, place the camera, render, label."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pipeline.oksm import oksm_to_dict
+from pipeline.sim import demonstration, partnet, procedural
+from pipeline.sim.camera import CameraConfig
+from pipeline.sim.errors import SimError
+from pipeline.sim.hand import contact_frame
+from pipeline.sim.labels import camera_oksm
+from pipeline.sim.objects import SimObject
+from pipeline.sim.render.base import RenderedFrame, Renderer
+from pipeline.sim.sampling import NoiseConfig, farthest_point_sample, object_points
+
+
+@dataclass(frozen=True)
+class SampleTask:
+    """What to render: one sample of one object."""
+
+    sample_id: str
+    """Unique id in the dataset."""
+    category: str
+    """Category (procedural generator name, or the PartNet object's)."""
+    source: str
+    """``procedural`` or ``partnet``."""
+    seed: int
+    """Seed of everything random in this sample (object, demonstration, camera, noise)."""
+    split: str
+    """train, val or test."""
+    folder: str = ""
+    """PartNet-Mobility object folder (partnet samples only)."""
+
+
+@dataclass(frozen=True)
+class SampleSettings:
+    """How every sample is rendered."""
+
+    frames: int = 12
+    """Frames per demonstration."""
+    points: int = 1024
+    """Points per frame after farthest-point sampling."""
+    presample: int = 4096
+    """Random subset size before farthest-point sampling."""
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    """Image size and camera pose ranges."""
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    """Depth-noise model."""
+    min_opening: float = 0.4
+    """Smallest target opening as a share of a joint's range."""
+    max_joints: int = 3
+    """Most joints operated in one demonstration (PartNet objects may have more)."""
+    min_visible: int = 200
+    """Fewest object points a frame must show; otherwise another camera pose is drawn."""
+    camera_attempts: int = 8
+    """Camera poses tried before the sample is given up."""
+
+
+@dataclass
+class Timings:
+    """Seconds spent in each part of a sample."""
+
+    build: float = 0.0
+    render: float = 0.0
+    sample: float = 0.0
+
+
+@dataclass
+class RenderedSample:
+    """A finished sample: its shard row, the raw frames, the object, timings."""
+
+    row: dict[str, Any]
+    """The ``sequence`` row."""
+    frames: list[RenderedFrame]
+    """Every rendered frame, before noise and sampling."""
+    obj: SimObject
+    """The object shown."""
+    demonstration: demonstration.Demonstration
+    """Its joint values per frame."""
+    timings: Timings
+    """Where the time went."""
+
+
+def _rng(task: SampleTask, stream: int) -> np.random.Generator:
+    return np.random.default_rng([task.seed, stream, sum(map(ord, task.category))])
+
+
+def build_object(task: SampleTask, workdir: Path, max_joints: int = 3) -> SimObject:
+    """The object of ``task`` (procedural URDFs are written under ``workdir``)."""
+    if task.source == "procedural":
+        return procedural.generate(task.category, task.seed, workdir)
+    if task.source == "partnet":
+        return partnet.load_object(task.folder, _rng(task, 0), max_joints)
+    raise SimError(task.sample_id, f"unknown source {task.source!r}")
+
+
+def render_sample(
+    task: SampleTask, settings: SampleSettings, renderer: Renderer, workdir: Path
+) -> RenderedSample:
+    """Render ``task``; raises ``SimError`` naming the object when it cannot be done."""
+    timings = Timings()
+    start = time.perf_counter()
+    obj = build_object(task, workdir, settings.max_joints)
+    demo = demonstration.plan(obj, settings.frames, _rng(task, 1), settings.min_opening)
+    center, radius = obj.bounds()
+    link_labels = np.array(
+        [obj.articulation.moved_by(obj.order)[n] for n in obj.articulation.links], np.int16
+    )
+    hands = []
+    for f in range(demo.frames):
+        operation = obj.operations[demo.held[f]]
+        poses = obj.articulation.link_poses(demo.qpos[f])
+        hands.append(poses[operation.contact.link] @ contact_frame(operation.contact))
+    renderer.load(obj, settings.camera)
+    timings.build = time.perf_counter() - start
+    camera_rng, noise_rng = _rng(task, 2), _rng(task, 3)
+    try:
+        for _attempt in range(settings.camera_attempts):
+            world_from_camera = settings.camera.sample_pose(camera_rng, center, radius, obj.front)
+            start = time.perf_counter()
+            frames = []
+            for f in range(demo.frames):
+                frame = renderer.render(demo.qpos[f], hands[f], world_from_camera)
+                if int((frame.link >= 0).sum()) < settings.min_visible:
+                    break
+                frames.append(frame)
+            timings.render += time.perf_counter() - start
+            if len(frames) == demo.frames:
+                break
+        else:
+            raise SimError(
+                obj.object_id,
+                f"fewer than {settings.min_visible} object points in view "
+                f"from {settings.camera_attempts} camera poses",
+            )
+    finally:
+        renderer.unload()
+    start = time.perf_counter()
+    points = np.empty((demo.frames, settings.points, 3), np.float32)
+    point_link = np.empty((demo.frames, settings.points), np.int16)
+    for f, frame in enumerate(frames):
+        xyz, labels, _ = object_points(frame, link_labels, settings.noise, noise_rng)
+        points[f], point_link[f] = farthest_point_sample(
+            xyz, labels, settings.points, noise_rng, settings.presample
+        )
+    oksm = camera_oksm(obj, demo, world_from_camera)
+    timings.sample = time.perf_counter() - start
+    row = {
+        "sample_id": task.sample_id,
+        "object_id": obj.object_id,
+        "category": obj.category,
+        "source": obj.source,
+        "split": task.split,
+        "seed": task.seed,
+        "dof": oksm.dof,
+        "points": points,
+        "point_link": point_link,
+        "camera_intrinsics": settings.camera.intrinsics().astype(np.float32),
+        "image_size": np.array([settings.camera.width, settings.camera.height], np.int32),
+        "camera_pose": world_from_camera.astype(np.float32),
+        "oksm": oksm_to_dict(oksm),
+    }
+    return RenderedSample(row, frames, obj, demo, timings)
+
+
+def world_points(sample: RenderedSample, frame: int) -> NDArray[np.float64]:
+    """Frame ``frame``'s sampled points in the world frame (for pictures and checks)."""
+    pose = np.asarray(sample.row["camera_pose"], dtype=np.float64)
+    points = np.asarray(sample.row["points"][frame], dtype=np.float64)
+    return points @ pose[:3, :3].T + pose[:3, 3]
