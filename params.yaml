@@ -11,3 +11,39 @@ fit_tracks:
   seed: 0                      # RANSAC draws
   metrics: metrics/fit_tracks.json
   plot: plots/fit_tracks/tracks.png
+
+render_sim:
+  # Simulated demonstrations: procedural objects of the seven categories plus every
+  # PartNet-Mobility object found under partnet_dirs, rendered to 12-frame point clouds.
+  per_category:                # procedural samples (= objects) per category
+    microwave: 24
+    laptop: 24
+    washing_machine: 24
+    fridge: 24
+    drawer: 24
+    box: 24
+    furniture: 24
+  partnet_dirs:                # folders searched for mobility.urdf; missing ones are skipped
+    - ../shared/realdata/partnet_mobility
+  partnet_samples_per_object: 4
+  split_ratios: {train: 0.8, val: 0.1, test: 0.1}  # procedural: per category; PartNet: per object
+  held_out: [furniture]        # categories kept out of training (test only)
+  frames: 12                   # frames per demonstration (joints open one after another)
+  points: 1024                 # points per frame after farthest-point sampling (open3d)
+  presample: 4096              # random subset taken before farthest-point sampling (speed)
+  width: 320                   # image size, pixels
+  height: 240
+  fovy_deg: 50.0               # vertical field of view
+  depth_noise:                 # sigma(z) = base + quadratic * (z - 0.4)^2, along the pixel ray
+    base: 0.0012               # m
+    quadratic: 0.0019          # m per m^2
+    dropout: 0.01              # share of object pixels lost
+  min_opening: 0.4             # smallest target opening, share of a joint's range
+  max_joints: 3                # most joints per demonstration
+  backend: auto                # auto (SAPIEN if a Vulkan device works, else Open3D), sapien, open3d
+  workers: 2                   # render processes
+  max_failure_ratio: 0.05      # the stage fails when more samples than this share fail
+  seed: 0
+  output: data/shards/sim
+  pictures: plots/sim
+  metrics: metrics/render_sim.json

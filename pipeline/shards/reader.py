@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -113,6 +114,21 @@ class ShardDataset:
             metadata = pq.ParquetFile(path).metadata
             units += [(path, i, metadata.row_group(i).num_rows) for i in range(metadata.num_row_groups)]
         return units
+
+    def content_hash(self) -> str:
+        """sha256 of the rows alone (values and order, not file layout or provenance metadata).
+
+        Two runs with the same inputs and params must give the same hash.
+        """
+        digest = hashlib.sha256()
+        for path in self.files:
+            table = pq.read_table(path).replace_schema_metadata(None)
+            sink = pa.BufferOutputStream()
+            with pa.ipc.new_stream(sink, table.schema) as stream:
+                for batch in table.combine_chunks().to_batches():
+                    stream.write_batch(batch)
+            digest.update(sink.getvalue().to_pybytes())
+        return digest.hexdigest()
 
     def iter_arrays(
         self, columns: Sequence[str] | None = None

@@ -1,0 +1,209 @@
+"""The simulated dataset: which samples to render, rendering them in parallel, sharding them.
+
+Samples are planned from the config alone (so the same params give the same samples),
+rendered by worker processes (each keeps one renderer alive), and written in plan order
+whatever order the workers finish in, so the shards' content is deterministic. A sample that
+fails is reported with its seed and skipped; the run fails only when the share of failures
+passes ``max_failure_ratio``, and even then the samples that worked are written.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import tempfile
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from pipeline.sim import partnet
+from pipeline.sim.procedural import CATEGORIES
+from pipeline.sim.render import Renderer, make_renderer, resolve_backend
+from pipeline.sim.sample import SampleSettings, SampleTask, Timings, render_sample
+
+log = logging.getLogger(__name__)
+
+SPLITS = ("train", "val", "test")
+
+
+@dataclass(frozen=True)
+class SimDatasetConfig:
+    """What the simulated dataset holds and how it is made."""
+
+    per_category: dict[str, int]
+    """Procedural samples per category (each sample is a new object)."""
+    partnet_dirs: tuple[str, ...] = ()
+    """Folders searched for PartNet-Mobility objects (``mobility.urdf``); missing ones are skipped."""
+    partnet_samples_per_object: int = 4
+    """Samples of each PartNet-Mobility object (new demonstration and camera each)."""
+    split_ratios: dict[str, float] = field(default_factory=lambda: {"train": 0.8, "val": 0.1, "test": 0.1})
+    """Share of each split; procedural samples are split per category, PartNet ones per object."""
+    held_out: tuple[str, ...] = ("furniture",)
+    """Categories kept out of training: all their samples go to ``test``."""
+    seed: int = 0
+    """Base seed; sample seeds are derived from it."""
+    backend: str = "auto"
+    """``auto``, ``sapien`` or ``open3d``."""
+    workers: int = 2
+    """Worker processes (1: render in this process)."""
+    max_failure_ratio: float = 0.05
+    """Largest share of samples allowed to fail before the run fails."""
+    settings: SampleSettings = field(default_factory=SampleSettings)
+    """How each sample is rendered."""
+
+
+@dataclass
+class Outcome:
+    """What came back for one task."""
+
+    task: SampleTask
+    row: dict[str, Any] | None
+    error: str | None
+    timings: Timings
+
+
+def _split_counts(count: int, ratios: dict[str, float]) -> list[str]:
+    """``count`` split names in the given proportions (largest remainders get the leftovers)."""
+    total = sum(ratios.values())
+    exact = {name: count * ratios.get(name, 0.0) / total for name in SPLITS}
+    counts = {name: int(value) for name, value in exact.items()}
+    for name in sorted(SPLITS, key=lambda n: counts[n] - exact[n])[: count - sum(counts.values())]:
+        counts[name] += 1
+    return [name for name in SPLITS for _ in range(counts[name])]
+
+
+def plan_tasks(config: SimDatasetConfig) -> list[SampleTask]:
+    """Every sample of the dataset, in the order it is written."""
+    unknown = sorted(set(config.per_category) - set(CATEGORIES))
+    if unknown:
+        raise ValueError(f"unknown categories in per_category: {unknown} (known: {', '.join(CATEGORIES)})")
+    rng = np.random.default_rng(config.seed)
+    tasks = []
+    for category in CATEGORIES:
+        count = int(config.per_category.get(category, 0))
+        splits = (
+            ["test"] * count if category in config.held_out else _split_counts(count, config.split_ratios)
+        )
+        splits = [splits[i] for i in rng.permutation(count)]
+        for k, split in enumerate(splits):
+            seed = config.seed * 1_000_000 + k
+            tasks.append(SampleTask(f"{category}-{seed}", category, "procedural", seed, split))
+    folders = partnet.find_objects(list(config.partnet_dirs))
+    categories = {folder: partnet.category_of(folder) for folder in folders}
+    trainable = [folder for folder in folders if categories[folder] not in config.held_out]
+    object_splits = _split_counts(len(trainable), config.split_ratios)
+    split_of = {
+        folder: object_splits[i] for folder, i in zip(trainable, rng.permutation(len(trainable)), strict=True)
+    }
+    for index, folder in enumerate(folders):
+        split = split_of.get(folder, "test")
+        for k in range(config.partnet_samples_per_object):
+            seed = config.seed * 1_000_000 + 500_000 + index * 1_000 + k
+            tasks.append(
+                SampleTask(
+                    f"partnet-{folder.name}-{k}", categories[folder], "partnet", seed, split, str(folder)
+                )
+            )
+    return tasks
+
+
+# --- workers ---------------------------------------------------------------------------------
+_worker: dict[str, Any] = {}
+
+
+def _init_worker(backend: str, settings: SampleSettings) -> None:
+    logging.basicConfig(level=logging.WARNING)
+    _worker["renderer"] = make_renderer(backend)
+    _worker["settings"] = settings
+    _worker["workdir"] = Path(tempfile.mkdtemp(prefix="oksm-sim-"))
+
+
+def _run_task(task: SampleTask) -> Outcome:
+    renderer: Renderer = _worker["renderer"]
+    try:
+        sample = render_sample(task, _worker["settings"], renderer, _worker["workdir"])
+    except Exception as error:  # any failure of one object is reported, not fatal
+        return Outcome(task, None, f"{type(error).__name__}: {error}", Timings())
+    return Outcome(task, sample.row, None, sample.timings)
+
+
+def render_tasks(tasks: Sequence[SampleTask], config: SimDatasetConfig, backend: str) -> Iterator[Outcome]:
+    """Outcomes of ``tasks`` in plan order, rendered by ``config.workers`` processes."""
+    if config.workers <= 1:
+        _init_worker(backend, config.settings)
+        yield from map(_run_task, tasks)
+        return
+    # spawn, not fork: a Vulkan context does not survive a fork.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(
+        config.workers, mp_context=context, initializer=_init_worker, initargs=(backend, config.settings)
+    ) as pool:
+        yield from pool.map(_run_task, tasks, chunksize=1)
+
+
+@dataclass
+class RunReport:
+    """What a run did, for the metrics file and the log."""
+
+    backend: str
+    samples: int = 0
+    failures: list[dict[str, Any]] = field(default_factory=list)
+    seconds: float = 0.0
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def as_metrics(self, workers: int) -> dict[str, Any]:
+        """Counts, failure share and throughput."""
+        planned = self.samples + len(self.failures)
+        return {
+            "backend": self.backend,
+            "samples": self.samples,
+            "failed": len(self.failures),
+            "failure_ratio": len(self.failures) / planned if planned else 0.0,
+            "sequences_per_second": self.samples / self.seconds if self.seconds else 0.0,
+            "sequences_per_second_per_worker": self.samples / self.seconds / max(workers, 1)
+            if self.seconds
+            else 0.0,
+            "seconds_per_sequence": {k: v / max(self.samples, 1) for k, v in self.timings.items()},
+        }
+
+
+def render_dataset(
+    config: SimDatasetConfig,
+    write_row: Callable[[str, dict[str, Any]], None],
+    on_row: Callable[[dict[str, Any]], None] | None = None,
+) -> RunReport:
+    """Render every planned sample and hand each row, in plan order, to ``write_row(split, row)``."""
+    tasks = plan_tasks(config)
+    backend = resolve_backend(config.backend)
+    report = RunReport(backend, timings={"build": 0.0, "render": 0.0, "sample": 0.0})
+    log.info("rendering %d samples with %s on %d worker(s)", len(tasks), backend, config.workers)
+    start = time.perf_counter()
+    progress = tqdm(render_tasks(tasks, config, backend), total=len(tasks), unit="seq", desc="render")
+    for outcome in progress:
+        if outcome.row is None:
+            task = outcome.task
+            log.warning("skipped %s (%s, seed %d): %s", task.sample_id, task.source, task.seed, outcome.error)
+            report.failures.append(
+                {
+                    "sample_id": task.sample_id,
+                    "seed": task.seed,
+                    "source": task.source,
+                    "folder": task.folder,
+                    "error": outcome.error,
+                }
+            )
+            continue
+        write_row(outcome.task.split, outcome.row)
+        if on_row is not None:
+            on_row(outcome.row)
+        report.samples += 1
+        for key in report.timings:
+            report.timings[key] += getattr(outcome.timings, key)
+    report.seconds = time.perf_counter() - start
+    return report

@@ -1,0 +1,83 @@
+"""A picture of a sample: a few frames as the camera saw them, true axes drawn and numbered."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from pipeline.io import atomic_path
+
+#: Colour of each point label: base, joint 1, 2, 3 (further ones cycle).
+LINK_COLOURS = ("#9e9e9e", "#d62728", "#1f77b4", "#2ca02c", "#9467bd")
+
+
+def _project(K: np.ndarray, points: np.ndarray) -> np.ndarray:
+    z = np.maximum(points[:, 2], 1e-6)
+    return np.stack([K[0, 0] * points[:, 0] / z + K[0, 2], K[1, 1] * points[:, 1] / z + K[1, 2]], axis=1)
+
+
+def plot_sample(row: dict[str, Any], path: str | Path, frames: int = 4) -> None:
+    """Write ``frames`` evenly spaced frames of a sequence row as one PNG."""
+    points = np.asarray(row["points"], dtype=np.float64)
+    labels = np.asarray(row["point_link"])
+    K = np.asarray(row["camera_intrinsics"], dtype=np.float64)
+    width, height = (int(v) for v in row["image_size"])
+    joints = row["oksm"]["joints"]
+    shown = np.linspace(0, len(points) - 1, frames).round().astype(int)
+    figure, axes = plt.subplots(1, frames, figsize=(3.2 * frames, 3.2 * height / width + 0.6), squeeze=False)
+    for axis, f in zip(axes[0], shown, strict=True):
+        pixels = _project(K, points[f])
+        colours = [LINK_COLOURS[int(k) % len(LINK_COLOURS)] if k >= 0 else "k" for k in labels[f]]
+        axis.scatter(pixels[:, 0], pixels[:, 1], s=2, c=colours, linewidths=0)
+        for number, joint in enumerate(joints, start=1):
+            position, direction = np.asarray(joint["position"]), np.asarray(joint["direction"])
+            length = 0.25 * float(np.ptp(points[0], axis=0).max())
+            ends = np.stack([position - length * direction, position + length * direction])
+            if (ends[:, 2] <= 0.05).any():
+                continue
+            line = _project(K, ends)
+            colour = LINK_COLOURS[number % len(LINK_COLOURS)]
+            axis.plot(line[:, 0], line[:, 1], "-", color=colour, linewidth=2)
+            tip = _project(K, position[None])[0]
+            axis.text(
+                tip[0],
+                tip[1],
+                str(number),
+                color="white",
+                fontsize=9,
+                weight="bold",
+                ha="center",
+                va="center",
+                bbox={"boxstyle": "circle,pad=0.2", "fc": colour, "ec": "none"},
+            )
+            state = joint["states"][f]
+            unit = "°" if joint["type"] == "revolute" else " cm"
+            value = np.degrees(state) if joint["type"] == "revolute" else 100 * state
+            axis.text(
+                4,
+                12 + 14 * number,
+                f"{number} {joint['type'][:3]} {value:5.1f}{unit}",
+                color=colour,
+                fontsize=7,
+            )
+        axis.set_xlim(0, width)
+        axis.set_ylim(height, 0)
+        axis.set_aspect("equal")
+        axis.set_xticks([])
+        axis.set_yticks([])
+        axis.set_title(f"frame {f}", fontsize=8)
+    figure.suptitle(
+        f"{row['category']} · {row['sample_id']} ({row['source']}): {len(joints)} joint(s), "
+        "axes numbered in manipulation order",
+        fontsize=9,
+    )
+    figure.tight_layout()
+    with atomic_path(path) as temporary:
+        figure.savefig(temporary, format="png", dpi=110)
+    plt.close(figure)

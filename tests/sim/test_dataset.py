@@ -1,0 +1,115 @@
+"""The simulated dataset: planning, determinism across runs and workers, failures, the stage."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from pipeline.shards.provenance import Provenance
+from pipeline.shards.reader import open_dataset
+from pipeline.shards.writer import DatasetWriter
+from pipeline.sim.camera import CameraConfig
+from pipeline.sim.dataset import SimDatasetConfig, plan_tasks, render_dataset
+from pipeline.sim.sample import SampleSettings
+from tests.conftest import REPO, require
+from tests.sim.conftest import PARTNET, require_sapien
+
+TINY = SampleSettings(points=128, camera=CameraConfig(width=160, height=120))
+
+
+def test_plan_splits_per_category_holds_out_furniture_and_keeps_objects_in_one_split() -> None:
+    require(PARTNET)
+    config = SimDatasetConfig(
+        per_category={"microwave": 10, "fridge": 10, "furniture": 4},
+        partnet_dirs=(str(PARTNET),),
+        partnet_samples_per_object=3,
+    )
+    tasks = plan_tasks(config)
+    assert len(tasks) == 24 + 8 * 3
+    assert len({t.sample_id for t in tasks}) == len(tasks)
+    microwave = [t.split for t in tasks if t.category == "microwave" and t.source == "procedural"]
+    assert (microwave.count("train"), microwave.count("val"), microwave.count("test")) == (8, 1, 1)
+    assert {t.split for t in tasks if t.category == "furniture"} == {"test"}
+    for folder in {t.folder for t in tasks if t.source == "partnet"}:
+        assert len({t.split for t in tasks if t.folder == folder}) == 1
+    assert {t.split for t in tasks if t.source == "partnet" and t.category != "furniture"} >= {"train"}
+    assert plan_tasks(config) == tasks
+    assert plan_tasks(replace(config, seed=1)) != tasks
+
+
+def test_unknown_category_is_refused() -> None:
+    with pytest.raises(ValueError, match="toaster"):
+        plan_tasks(SimDatasetConfig(per_category={"toaster": 1}))
+
+
+def _write(config: SimDatasetConfig, root: Path) -> str:
+    with DatasetWriter(
+        root, "sequence", {"frames": 12, "points": TINY.points}, Provenance.collect()
+    ) as writer:
+        report = render_dataset(config, lambda split, row: writer.write_rows(split, [row]))
+    assert not report.failures, report.failures
+    return open_dataset(root).content_hash()
+
+
+def test_same_params_same_content_whatever_the_worker_count(tmp_path: Path) -> None:
+    require_sapien()
+    config = SimDatasetConfig(
+        per_category={"laptop": 2, "drawer": 2, "box": 1}, backend="sapien", workers=2, settings=TINY
+    )
+    first = _write(config, tmp_path / "a")
+    assert _write(replace(config, workers=1), tmp_path / "b") == first
+    assert _write(replace(config, seed=5, workers=1), tmp_path / "c") != first
+    frame = open_dataset(tmp_path / "a").to_pandas(["sample_id", "split"])
+    assert list(frame.sample_id) == sorted(frame.sample_id, key=list(frame.sample_id).index)  # plan order
+
+
+def _stage_params(tmp_path: Path, **overrides: Any) -> Path:
+    params = yaml.safe_load((REPO / "params.yaml").read_text())
+    block = params["render_sim"]
+    block.update(
+        per_category={"microwave": 1, "drawer": 1},
+        partnet_samples_per_object=1,
+        points=128,
+        width=160,
+        height=120,
+        workers=1,
+        output=str(tmp_path / "data"),
+        pictures=str(tmp_path / "plots"),
+        metrics=str(tmp_path / "metrics.json"),
+    )
+    block.update(overrides)
+    path = tmp_path / "params.yaml"
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(params))
+    return path
+
+
+def test_stage_skips_a_broken_object_and_fails_only_past_the_threshold(tmp_path: Path) -> None:
+    require_sapien()
+    objects = tmp_path / "objects"
+    shutil.copytree(require(PARTNET / "7310"), objects / "7310")
+    shutil.copytree(PARTNET / "12248", objects / "12248")
+    victim = sorted((objects / "12248" / "textured_objs").glob("*.obj"))[0]
+    victim.unlink()
+    command = [sys.executable, "stages/render_sim.py", "--params"]
+    lenient = _stage_params(tmp_path / "lenient", partnet_dirs=[str(objects)], max_failure_ratio=0.5)
+    result = subprocess.run([*command, str(lenient)], cwd=REPO, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "skipped partnet-12248-0" in result.stderr and victim.name in result.stderr
+    data = tmp_path / "lenient" / "data"
+    assert open_dataset(data).info.samples == 3  # type: ignore[union-attr]
+    failures = json.loads((data / "meta" / "failures.json").read_text())
+    assert [f["sample_id"] for f in failures] == ["partnet-12248-0"]
+    assert {p.name for p in (tmp_path / "lenient" / "plots").iterdir()} == {"microwave.png", "drawer.png"}
+    strict = _stage_params(tmp_path / "strict", partnet_dirs=[str(objects)], max_failure_ratio=0.1)
+    result = subprocess.run([*command, str(strict)], cwd=REPO, capture_output=True, text=True)
+    assert result.returncode != 0 and "max_failure_ratio" in result.stderr
+    assert open_dataset(tmp_path / "strict" / "data").info.samples == 3  # type: ignore[union-attr]
