@@ -30,8 +30,12 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     (work / "metrics" / "render_sim.json").unlink(missing_ok=True)
     params = yaml.safe_load((work / "params.yaml").read_text())
     params["render_sim"].update(  # tiny: two categories, one PartNet sample each, small clouds
-        per_category={"microwave": 2, "furniture": 1}, partnet_samples_per_object=1, points=128, width=160,
-        height=120, workers=2,
+        per_category={"microwave": 2, "furniture": 1},
+        partnet_samples_per_object=1,
+        points=128,
+        width=160,
+        height=120,
+        workers=2,
     )
     (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     subprocess.run(["git", "init", "-q"], cwd=work, check=True)

@@ -74,7 +74,7 @@ def plot_sample(row: dict[str, Any], path: str | Path, frames: int = 4) -> None:
         axis.set_title(f"frame {f}", fontsize=8)
     figure.suptitle(
         f"{row['category']} · {row['sample_id']} ({row['source']}): {len(joints)} joint(s), "
-        "axes numbered in manipulation order",
+        "true axes (frame 0) numbered in manipulation order",
         fontsize=9,
     )
     figure.tight_layout()
