@@ -77,6 +77,57 @@ def _shards(args: argparse.Namespace) -> int:
     return 0
 
 
+def _render(args: argparse.Namespace) -> int:
+    import tempfile
+
+    from pipeline.oksm import oksm_from_dict, save_json
+    from pipeline.sim import partnet
+    from pipeline.sim.errors import SimError
+    from pipeline.sim.pictures import plot_sample
+    from pipeline.sim.procedural import CATEGORIES
+    from pipeline.sim.render import make_renderer, resolve_backend
+    from pipeline.sim.sample import SampleSettings, SampleTask, render_sample
+
+    if args.object in CATEGORIES:
+        task = SampleTask(f"{args.object}-{args.seed}", args.object, "procedural", args.seed, "train")
+    elif (Path(args.object) / "mobility.urdf").is_file():
+        folder = Path(args.object)
+        task = SampleTask(
+            f"partnet-{folder.name}", partnet.category_of(folder), "partnet", args.seed, "train", str(folder)
+        )
+    else:
+        known = ", ".join(CATEGORIES)
+        print(
+            f"error: {args.object!r} is neither a category ({known}) nor a folder with mobility.urdf",
+            file=sys.stderr,
+        )
+        return 2
+    renderer = make_renderer(resolve_backend(args.backend))
+    try:
+        with tempfile.TemporaryDirectory() as workdir:
+            sample = render_sample(task, SampleSettings(), renderer, Path(workdir))
+    except SimError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    finally:
+        renderer.unload()
+    oksm = oksm_from_dict(sample.row["oksm"])
+    print(f"{task.sample_id}: {oksm.category}, {oksm.dof} joint(s) with {renderer.name}")
+    for number, joint in enumerate(oksm.joints, start=1):
+        span = np.degrees(joint.limits[1]) if joint.type.value == "revolute" else 100 * joint.limits[1]
+        unit = "deg" if joint.type.value == "revolute" else "cm"
+        print(
+            f"  {number} {joint.type.value:9s} {joint.link:16s} "
+            f"direction {np.round(joint.direction, 3).tolist()} opened {span:.1f} {unit}"
+        )
+    plot_sample(sample.row, args.picture)
+    print(f"picture: {args.picture}")
+    if args.oksm:
+        save_json(oksm, args.oksm)
+        print(f"labels: {args.oksm}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``oksm`` console command."""
     parser = argparse.ArgumentParser(prog="oksm", description="OKSM pipeline tools.")
@@ -95,6 +146,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     shards = commands.add_parser("shards", help="summarise and check a dataset folder")
     shards.add_argument("root", type=Path)
     shards.set_defaults(run=_shards)
+    render = commands.add_parser("render", help="render one simulated demonstration and draw it")
+    render.add_argument("object", help="a procedural category, or a PartNet-Mobility folder")
+    render.add_argument("--seed", type=int, default=0)
+    render.add_argument("--backend", choices=["auto", "sapien", "open3d"], default="auto")
+    render.add_argument("--picture", type=Path, default=Path("render.png"))
+    render.add_argument("--oksm", type=Path, help="also write the OKSM labels as JSON here")
+    render.set_defaults(run=_render)
     args = parser.parse_args(argv)
     return int(args.run(args))
 

@@ -38,3 +38,32 @@ def test_schema_lists_units(capsys: pytest.CaptureFixture[str]) -> None:
 def test_shards_on_missing_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["shards", str(tmp_path)]) == 1
     assert "info.json: missing" in capsys.readouterr().err
+
+
+def test_render_draws_a_sample_and_writes_valid_labels(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    picture, labels = tmp_path / "fridge.png", tmp_path / "fridge.json"
+    code = main(
+        [
+            "render",
+            "fridge",
+            "--seed",
+            "1",
+            "--backend",
+            "open3d",
+            "--picture",
+            str(picture),
+            "--oksm",
+            str(labels),
+        ]
+    )
+    assert code == 0
+    assert picture.stat().st_size > 10_000
+    assert main(["validate", str(labels)]) == 0
+    assert "fridge-1: fridge" in capsys.readouterr().out
+
+
+def test_render_refuses_an_unknown_object(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["render", "toaster"]) == 2
+    assert "neither a category" in capsys.readouterr().err
