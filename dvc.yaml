@@ -35,6 +35,76 @@ stages:
       - ${render_sim.output}
       - ${render_sim.pictures}
 
+  # The recorder: default raw logs (ROS 1, ROS 2 sqlite3 / MCAP, plain MCAP) and their truth.
+  record:
+    cmd: python stages/record.py
+    deps:
+      - stages/record.py
+      - pipeline/recorder
+      - pipeline/recordings/writers.py
+      - pipeline/sim
+    params:
+      - record
+    outs:
+      - ${record.output}
+      - ${record.truth}
+
+  # Streaming ingest of every session: cameras found, decoded, paired -> frame tables.
+  ingest:
+    cmd: python stages/ingest.py
+    deps:
+      - stages/ingest.py
+      - pipeline/recordings
+      - ${ingest.folders[0]}
+    params:
+      - ingest
+    metrics:
+      - ${ingest.metrics}:
+          cache: false
+    outs:
+      - ${ingest.output}
+
+  # Marker ground truth: ChArUco extrinsics, triangulation, part tracks, joint fits, order.
+  groundtruth:
+    cmd: python stages/groundtruth.py
+    deps:
+      - stages/groundtruth.py
+      - pipeline/groundtruth
+      - pipeline/calibration
+      - pipeline/fitting
+      - ${groundtruth.frames}
+    params:
+      - groundtruth
+    outs:
+      - ${groundtruth.output}
+
+  # The ground truth scored against the recorder's truth (simulated sessions only).
+  score_groundtruth:
+    cmd: python stages/score_groundtruth.py
+    deps:
+      - stages/score_groundtruth.py
+      - pipeline/groundtruth/score.py
+      - ${score_groundtruth.groundtruth}
+      - ${score_groundtruth.truth}
+    params:
+      - score_groundtruth
+    metrics:
+      - ${score_groundtruth.metrics}:
+          cache: false
+
+  # Recordings as sequence samples with their ground truth.
+  shard_real:
+    cmd: python stages/shard_real.py
+    deps:
+      - stages/shard_real.py
+      - pipeline/groundtruth/samples.py
+      - ${shard_real.frames}
+      - ${shard_real.groundtruth}
+    params:
+      - shard_real
+    outs:
+      - ${shard_real.output}
+
 plots:
   - plots/fit_tracks/tracks.png
   - plots/sim/

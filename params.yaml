@@ -47,3 +47,48 @@ render_sim:
   output: data/shards/sim
   pictures: plots/sim
   metrics: metrics/render_sim.json
+
+record:
+  # The recorder: SAPIEN demonstrations of procedural objects carrying ArUco markers, seen
+  # by two RGB-D cameras, plus a ChArUco calibration sequence, written as real rigs write.
+  categories: [microwave, box, drawer]
+  per_category: 1              # sessions per category
+  formats: [ros1, ros2_sqlite3, ros2_mcap, mcap]  # cycled over the sessions
+  width: 640
+  height: 480
+  focal: 600.0                 # px
+  baseline: 0.3                # m between the cameras
+  distance_scale: 1.1          # rig distance, multiple of the one at which the object fills the image
+  rate_hz: 15.0
+  calibration_views: 8         # board poses (3 frames each)
+  seed: 0
+  output: data/raw/sim         # session folders (recordings + rig.json)
+  truth: data/truth/sim        # the recorder's truth: read only by score_groundtruth
+
+ingest:
+  folders: [data/raw/sim]      # session folders (with rig.json) are found under these
+  cameras: null                # null: found by message type; else [{image, depth, info}, {...}]
+  pair_tolerance_ms: 10.0      # largest stamp gap between the cameras' frames of a pair
+  strict: false                # true: a refused session fails the stage
+  output: data/frames
+  metrics: metrics/ingest.json
+
+groundtruth:
+  frames: data/frames
+  sigma_position: 0.003        # m, noise floor of the joint fits on marker poses
+  sigma_rotation_deg: 1.5
+  output: data/groundtruth
+
+score_groundtruth:
+  groundtruth: data/groundtruth
+  truth: data/truth/sim
+  metrics: metrics/groundtruth.json
+
+shard_real:
+  frames: data/frames
+  groundtruth: data/groundtruth
+  frames_per_sample: 12
+  points: 1024
+  split_ratios: {train: 0.6, val: 0.2, test: 0.2}  # over sessions
+  seed: 0
+  output: data/shards/real

@@ -1,0 +1,1 @@
+"""Camera geometry from images: ArUco marker detection, ChArUco boards, intrinsics and stereo extrinsics."""

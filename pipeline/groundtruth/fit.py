@@ -1,0 +1,113 @@
+"""From part tracks to the ground-truth OKSM: joint fits relative to the base, and the order.
+
+Each part's poses relative to the base go to the foundation's model selection
+(``fit_pose_track``); a part that stays rigid is no joint. The manipulation order is the
+order in which the joints start to move: the first frame whose state passes
+``onset_share`` of the joint's range (and at least 2 degrees or 1 cm).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pipeline.fitting import FitConfig, fit_pose_track
+from pipeline.geometry import invert, nearest_point_on_line, transform_points
+from pipeline.groundtruth.links import PartTrack
+from pipeline.oksm import OKSM, Joint
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PartFit:
+    """What the fit made of one part."""
+
+    part: str
+    model: str
+    onset: int | None
+    observed: int
+    scores: dict[str, float]
+
+
+def _known(pose: Array | None) -> Array:
+    assert pose is not None
+    return pose
+
+
+def _fill(states: Array, valid: NDArray[np.bool_]) -> Array:
+    frames = np.arange(len(valid))
+    return np.interp(frames, frames[valid], states[valid])
+
+
+def ground_truth_oksm(
+    tracks: dict[str, PartTrack],
+    base: str,
+    recording_id: str,
+    category: str,
+    config: FitConfig | None = None,
+    onset_share: float = 0.1,
+    min_observed: int = 8,
+) -> tuple[OKSM, list[PartFit]]:
+    """The OKSM of a recording in camera 1's frame at frame 0, joints in manipulation order."""
+    config = config or FitConfig(sigma_position=0.003, sigma_rotation=math.radians(1.5))
+    if base not in tracks:
+        raise ValueError(f"no marker of the base part {base!r} was ever seen")
+    base_poses = tracks[base].poses
+    frames = len(base_poses)
+    first_base = next((i for i, p in enumerate(base_poses) if p is not None), None)
+    if first_base is None:
+        raise ValueError("the base is never seen")
+    camera_from_base = base_poses[first_base]
+    assert camera_from_base is not None
+    joints: list[tuple[int, Joint]] = []
+    fits: list[PartFit] = []
+    for name, track in sorted(tracks.items()):
+        if name == base:
+            continue
+        valid = np.array(
+            [b is not None and p is not None for b, p in zip(base_poses, track.poses, strict=True)]
+        )
+        if valid.sum() < min_observed:
+            fits.append(PartFit(name, "unobserved", None, int(valid.sum()), {}))
+            continue
+        relative = np.stack(
+            [invert(_known(base_poses[i])) @ _known(track.poses[i]) for i in np.flatnonzero(valid)]
+        )
+        fit = fit_pose_track(relative, config)
+        if fit.model == "rigid":
+            fits.append(
+                PartFit(name, "rigid", None, int(valid.sum()), {str(k): v for k, v in fit.scores.items()})
+            )
+            continue
+        best = fit.best
+        assert best.direction is not None and best.position is not None
+        states = np.zeros(frames)
+        states[valid] = best.states
+        states = _fill(states, valid)
+        states -= states[0]
+        span = float(np.abs(states).max())
+        floor = math.radians(2.0) if best.model == "revolute" else 0.01
+        moving = np.flatnonzero(np.abs(states) > max(onset_share * span, floor))
+        onset = int(moving[0]) if moving.size else frames
+        centroid = np.concatenate(list(track.layout.values())).mean(axis=0)  # layout frame
+        anchor = transform_points(relative[0], centroid)  # base frame, first valid frame
+        position = nearest_point_on_line(anchor, best.position, best.direction)
+        direction = camera_from_base[:3, :3] @ best.direction
+        joint = Joint.with_unit_direction(
+            type=best.model,
+            direction=direction,
+            position=transform_points(camera_from_base, position),
+            states=states,
+            limits=(float(states.min()), float(states.max())),
+            link=name,
+        )
+        joints.append((onset, joint))
+        fits.append(
+            PartFit(name, best.model, onset, int(valid.sum()), {str(k): v for k, v in fit.scores.items()})
+        )
+    joints.sort(key=lambda item: item[0])
+    return OKSM(recording_id, category, "recording", frames, tuple(j for _, j in joints)), fits

@@ -1,0 +1,67 @@
+"""The ground truth of one ingested session: extrinsics, triangulated markers, part tracks, OKSM."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.calibration.charuco import BoardSpec, stereo_extrinsics
+from pipeline.fitting import FitConfig
+from pipeline.groundtruth.fit import ground_truth_oksm
+from pipeline.groundtruth.links import track_parts
+from pipeline.groundtruth.triangulate import FrameMarkers, StereoCameras, triangulate_frame
+from pipeline.oksm import oksm_to_dict
+from pipeline.shards.reader import open_dataset
+
+
+def _rows(root: Path, split: str, columns: list[str]) -> Any:
+    dataset = open_dataset(root, split)
+    for group in dataset.iter_arrays(columns):
+        for k in range(len(group[columns[0]])):
+            yield {name: group[name][k] for name in columns}
+
+
+def session_ground_truth(
+    root: Path, config: FitConfig | None = None
+) -> tuple[dict[str, Any], list[FrameMarkers]]:
+    """Ground truth of the session dataset ``root`` (``frame`` table + ``rig.json``)."""
+    rig = json.loads((root / "rig.json").read_text())
+    first = next(_rows(root, "demo", ["intrinsics", "distortion", "camera2_from_camera1"]))
+    (K1, K2), (d1, d2) = first["intrinsics"], first["distortion"]
+    extrinsics = {"source": "tf_static", "camera2_from_camera1": first["camera2_from_camera1"].tolist()}
+    splits = json.loads((root / "meta" / "info.json").read_text())["splits"]
+    if "calibration" in splits and "board" in rig:
+        pairs = [(row["rgb"][0], row["rgb"][1]) for row in _rows(root, "calibration", ["rgb"])]
+        matrix, rms, views = stereo_extrinsics(pairs, BoardSpec(**rig["board"]), ((K1, d1), (K2, d2)))
+        extrinsics = {
+            "source": "charuco",
+            "camera2_from_camera1": matrix.tolist(),
+            "rms_px": rms,
+            "views": views,
+        }
+    cameras = StereoCameras(K1, d1, K2, d2, np.asarray(extrinsics["camera2_from_camera1"]))
+    frames = [
+        triangulate_frame(row["rgb"][0], row["rgb"][1], cameras, rig["dictionary"])
+        for row in _rows(root, "demo", ["rgb"])
+    ]
+    parts = {int(marker): part for marker, part in rig["markers"].items()}
+    tracks = track_parts(frames, parts, cameras)
+    oksm, fits = ground_truth_oksm(tracks, rig["base"], root.name, rig.get("category", "unknown"), config)
+    result = {
+        "session": root.name,
+        "extrinsics": extrinsics,
+        "oksm": oksm_to_dict(oksm),
+        "parts": [vars(fit) for fit in fits],
+        "markers_per_frame": float(np.mean([len(f.points) for f in frames])),
+        "tracks": {
+            name: [None if p is None else p.tolist() for p in track.poses] for name, track in tracks.items()
+        },
+        "layouts": {
+            name: {str(i): c.tolist() for i, c in track.layout.items()} for name, track in tracks.items()
+        },
+        "corners": [{str(i): c.tolist() for i, c in f.points.items()} for f in frames],
+    }
+    return result, frames

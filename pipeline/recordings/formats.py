@@ -1,0 +1,225 @@
+"""Finding recordings on disk and streaming their messages, whatever the format.
+
+Readers: rosbags' ``AnyReader`` for ROS 1 bags, ROS 2 bag folders and ROS 2 profile MCAP
+files; the ``mcap`` package's non-seeking reader (with the ROS 1 and ROS 2 decoders) for MCAP
+files AnyReader refuses. Every failure is a ``RecordingError`` naming the file and the cause.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from rosbags.highlevel import AnyReader
+from rosbags.typesys import Stores, get_typestore
+
+#: ROS 2 message types under the names this package uses (ROS 1 names are mapped to them).
+ROS1_TO_ROS2 = {
+    "sensor_msgs/Image": "sensor_msgs/msg/Image",
+    "sensor_msgs/CameraInfo": "sensor_msgs/msg/CameraInfo",
+    "tf2_msgs/TFMessage": "tf2_msgs/msg/TFMessage",
+}
+
+
+class RecordingError(RuntimeError):
+    """A recording cannot be read; the message names the file and what is wrong."""
+
+    def __init__(self, path: str | Path, problem: str) -> None:
+        self.path = str(path)
+        self.problem = problem
+        super().__init__(f"{path}: {problem}")
+
+
+@dataclass(frozen=True)
+class Message:
+    """One decoded message."""
+
+    topic: str
+    """Topic (channel) name."""
+    msgtype: str
+    """ROS 2 style type name, e.g. ``sensor_msgs/msg/Image``."""
+    log_time_ns: int
+    """When it was recorded (nanoseconds since the epoch)."""
+    data: Any
+    """The decoded message (attributes as in the ROS definition)."""
+
+
+@dataclass
+class Inventory:
+    """What a recording holds: message count per topic, and what could not be decoded."""
+
+    kind: str
+    """``ros1``, ``ros2`` or ``mcap``."""
+    topics: dict[str, tuple[str, int]] = field(default_factory=dict)
+    """Topic -> (message type, message count)."""
+    undecodable: dict[str, str] = field(default_factory=dict)
+    """Topic -> why its messages cannot be decoded (non-ROS encodings)."""
+
+
+def find_recordings(folder: str | Path) -> list[Path]:
+    """Every recording under ``folder``: ``.bag`` files, ROS 2 bag folders, loose ``.mcap``/``.db3`` files."""
+    folder = Path(folder)
+    if not folder.exists():
+        raise RecordingError(folder, "no such file or folder")
+    if folder.is_file():
+        return [folder]
+    bags = {p.parent for p in folder.rglob("metadata.yaml")}
+    loose = [
+        p
+        for p in folder.rglob("*")
+        if p.suffix in (".bag", ".mcap", ".db3") and p.is_file() and not any(b in p.parents for b in bags)
+    ]
+    # Several ROS 2 storage files in a folder without metadata.yaml: one split bag to re-index.
+    parents = Counter(
+        (p.parent, match.group(1))
+        for p in loose
+        if (match := re.fullmatch(r"(.+)_\d+\.(?:mcap|db3)", p.name))
+    )
+    split = {parent for (parent, _), count in parents.items() if count > 1 and parent != folder}
+    loose = [p for p in loose if p.parent not in split]
+    return sorted([*bags, *split, *loose])
+
+
+def kind_of(path: Path) -> str:
+    """The format of a recording path."""
+    if path.is_dir():
+        return "ros2"
+    if path.suffix == ".bag":
+        return "ros1"
+    if path.suffix == ".db3":
+        return "ros2"
+    if path.suffix == ".mcap":
+        return "mcap"
+    raise RecordingError(
+        path, f"unknown recording format {path.suffix!r} (expected .bag, .mcap, .db3 or a bag folder)"
+    )
+
+
+class Recording:
+    """A recording opened for streaming (nothing is loaded up front)."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if not self.path.exists():
+            raise RecordingError(self.path, "no such file or folder")
+        self.kind = kind_of(self.path)
+        if self.path.is_file() and self.path.stat().st_size == 0:
+            raise RecordingError(self.path, "empty file (0 bytes)")
+        self._use_mcap = False
+        self._paths = [self.path]
+        if self.path.is_dir() and not (self.path / "metadata.yaml").is_file():
+            self._paths = sorted(p for p in self.path.iterdir() if p.suffix in (".mcap", ".db3"))
+            if not self._paths:
+                raise RecordingError(self.path, "a folder with no metadata.yaml and no .mcap/.db3 files")
+        if self.kind == "mcap":
+            try:
+                with AnyReader([self.path], default_typestore=get_typestore(Stores.ROS2_HUMBLE)):
+                    pass
+            except Exception as error:  # AnyReader refuses non-ROS 2 profiles: fall back to mcap
+                if "Profile is not ros2" not in str(error):
+                    raise RecordingError(self.path, _reason(error)) from error
+                self._use_mcap = True
+
+    def messages(self, topics: set[str] | None = None) -> Iterator[Message]:
+        """Decoded messages of ``topics`` (all when None), in log-time order."""
+        if self._use_mcap:
+            yield from self._mcap_messages(topics)
+            return
+        store = Stores.ROS1_NOETIC if self.kind == "ros1" else Stores.ROS2_HUMBLE
+        try:
+            with AnyReader(self._paths, default_typestore=get_typestore(store)) as reader:
+                connections = [c for c in reader.connections if topics is None or c.topic in topics]
+                for connection, timestamp, raw in reader.messages(connections=connections):
+                    data = reader.deserialize(raw, connection.msgtype)
+                    yield Message(connection.topic, _ros2_name(connection.msgtype), timestamp, data)
+        except RecordingError:
+            raise
+        except Exception as error:  # rosbags raises many kinds for broken bags
+            raise RecordingError(self.path, _reason(error)) from error
+
+    def _mcap_messages(self, topics: set[str] | None) -> Iterator[Message]:
+        from mcap.reader import NonSeekingReader
+        from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
+        from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
+
+        try:
+            with self.path.open("rb") as stream:
+                reader = NonSeekingReader(stream, decoder_factories=[Ros2Decoders(), Ros1Decoders()])
+                wanted = list(topics) if topics else None
+                for schema, channel, message in reader.iter_messages(topics=wanted):
+                    if channel.message_encoding not in ("cdr", "ros1") or schema is None:
+                        continue  # non-ROS channels are listed by inventory(), not decoded
+                    decoder = self._decoder(reader, schema, channel)
+                    yield Message(
+                        channel.topic, _ros2_name(schema.name), message.log_time, decoder(message.data)
+                    )
+        except Exception as error:  # truncated or corrupt MCAP
+            raise RecordingError(self.path, _reason(error)) from error
+
+    @staticmethod
+    def _decoder(reader: Any, schema: Any, channel: Any) -> Any:
+        cache = reader.__dict__.setdefault("_oksm_decoders", {})
+        if schema.id not in cache:
+            for factory in reader._decoder_factories:
+                decoder = factory.decoder_for(channel.message_encoding, schema)
+                if decoder is not None:
+                    cache[schema.id] = decoder
+                    break
+            else:
+                raise ValueError(f"no decoder for schema {schema.name!r} ({schema.encoding})")
+        return cache[schema.id]
+
+    def inventory(self) -> Inventory:
+        """Message counts per topic (reads the whole recording, decoding nothing)."""
+        found = Inventory(self.kind)
+        if self._use_mcap:
+            return self._mcap_inventory(found)
+        store = Stores.ROS1_NOETIC if self.kind == "ros1" else Stores.ROS2_HUMBLE
+        try:
+            with AnyReader(self._paths, default_typestore=get_typestore(store)) as reader:
+                counts: Counter[str] = Counter()
+                types = {}
+                for connection, _, _ in reader.messages():
+                    counts[connection.topic] += 1
+                    types[connection.topic] = _ros2_name(connection.msgtype)
+                for connection in reader.connections:
+                    types.setdefault(connection.topic, _ros2_name(connection.msgtype))
+                found.topics = {topic: (types[topic], counts[topic]) for topic in sorted(types)}
+        except Exception as error:  # rosbags raises many kinds for broken bags
+            raise RecordingError(self.path, _reason(error)) from error
+        return found
+
+    def _mcap_inventory(self, found: Inventory) -> Inventory:
+        from mcap.reader import NonSeekingReader
+
+        counts: Counter[str] = Counter()
+        types: dict[str, str] = {}
+        try:
+            with self.path.open("rb") as stream:
+                for schema, channel, _ in NonSeekingReader(stream).iter_messages():
+                    counts[channel.topic] += 1
+                    types[channel.topic] = _ros2_name(schema.name) if schema else ""
+                    if channel.message_encoding not in ("cdr", "ros1"):
+                        found.undecodable[channel.topic] = (
+                            f"message encoding {channel.message_encoding!r} is not ROS"
+                        )
+        except Exception as error:  # truncated or corrupt MCAP
+            raise RecordingError(self.path, _reason(error)) from error
+        found.topics = {topic: (types[topic], counts[topic]) for topic in sorted(types)}
+        return found
+
+
+def _ros2_name(msgtype: str) -> str:
+    if msgtype in ROS1_TO_ROS2:
+        return ROS1_TO_ROS2[msgtype]
+    parts = msgtype.split("/")
+    return f"{parts[0]}/msg/{parts[1]}" if len(parts) == 2 else msgtype
+
+
+def _reason(error: BaseException) -> str:
+    text = " ".join(line.strip() for line in str(error).strip().splitlines() if line.strip())
+    return f"{type(error).__name__}: {text[:240]}" if text else type(error).__name__

@@ -1,0 +1,74 @@
+"""A session's recordings to ``frame`` tables: one dataset folder per session, one split per recording."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from pipeline.recordings.formats import Recording, RecordingError
+from pipeline.recordings.ingest import IngestConfig, ingest_recording
+from pipeline.recordings.sessions import Session
+from pipeline.shards.provenance import Provenance
+from pipeline.shards.writer import DatasetWriter
+
+
+class _LazyDataset:
+    """A DatasetWriter opened at the first row, when the image size is known."""
+
+    def __init__(self, root: Path, provenance: Provenance) -> None:
+        self.root, self.provenance = root, provenance
+        self.writer: DatasetWriter | None = None
+
+    def write(self, split: str, row: dict[str, Any]) -> None:
+        if self.writer is None:
+            height, width = row["depth"].shape[1:]
+            self.writer = DatasetWriter(
+                self.root, "frame", {"height": height, "width": width}, self.provenance, row_group_rows=8
+            )
+            self.writer.__enter__()
+        self.writer.write_rows(split, [row])
+
+    def close(self, error: BaseException | None) -> None:
+        if self.writer is not None:
+            tb: TracebackType | None = error.__traceback__ if error else None
+            self.writer.__exit__(type(error) if error else None, error, tb)
+
+
+def _writer(dataset: _LazyDataset, split: str) -> Callable[[dict[str, Any]], None]:
+    return lambda row: dataset.write(split, row)
+
+
+def ingest_session(
+    session: Session, config: IngestConfig, root: Path, provenance: Provenance
+) -> dict[str, Any]:
+    """Ingest ``session`` into ``root/<session name>``; returns its report (raises RecordingError)."""
+    dataset = _LazyDataset(root / session.name, provenance)
+    reports = {}
+    start = time.perf_counter()
+    size = 0
+    error: BaseException | None = None
+    try:
+        for split, path in (("demo", session.demo), ("calibration", session.calibration)):
+            if path is None:
+                continue
+            size += sum(
+                p.stat().st_size for p in ([path] if path.is_file() else path.rglob("*")) if p.is_file()
+            )
+            report = ingest_recording(
+                Recording(path), config, _writer(dataset, split), f"{session.name}/{split}"
+            )
+            reports[split] = asdict(report)
+    except BaseException as caught:
+        error = caught
+        raise
+    finally:
+        dataset.close(error)
+    seconds = time.perf_counter() - start
+    return {"recordings": reports, "bytes": size, "seconds": seconds, "mb_per_s": size / 1e6 / seconds}
+
+
+__all__ = ["RecordingError", "ingest_session"]

@@ -1,0 +1,214 @@
+"""A recording to its frames: camera topics found, images decoded, the two cameras paired.
+
+Streams the recording once (memory bounded by the pairing window, whatever its length) and
+hands ``frame`` table rows to a callback. Camera topics are found by message type: Image
+topics are told apart as colour or depth by their encoding and grouped into cameras by their
+namespace (``/camera1/...``); params may name them instead.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pipeline.geometry import invert
+from pipeline.recordings.decode import (
+    CameraModel,
+    camera_model,
+    colour_image,
+    depth_image,
+    is_depth,
+    stamp_ns,
+)
+from pipeline.recordings.decode import transforms as tf_transforms
+from pipeline.recordings.formats import Recording, RecordingError
+from pipeline.recordings.pairing import NearestPairer
+
+log = logging.getLogger(__name__)
+
+IMAGE = "sensor_msgs/msg/Image"
+CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
+TF = "tf2_msgs/msg/TFMessage"
+
+
+@dataclass(frozen=True)
+class CameraTopics:
+    """The three topics of one RGB-D camera."""
+
+    image: str
+    """Colour image topic."""
+    depth: str
+    """Depth image topic (registered to the colour image)."""
+    info: str
+    """CameraInfo topic of the colour image."""
+
+
+@dataclass(frozen=True)
+class IngestConfig:
+    """How a recording is read."""
+
+    cameras: tuple[CameraTopics, CameraTopics] | None = None
+    """Topics of camera 1 and camera 2; None: found by message type."""
+    pair_tolerance_ms: float = 10.0
+    """Largest stamp difference between the two cameras' frames of a pair."""
+    tf_topic: str = "/tf_static"
+    """Where the cameras' extrinsics are published."""
+
+
+@dataclass
+class IngestReport:
+    """What happened to one recording."""
+
+    recording: str
+    kind: str = ""
+    frames: int = 0
+    unpaired: dict[str, int] = field(default_factory=dict)
+    cameras: list[dict[str, str]] = field(default_factory=list)
+    extrinsics_from: str = ""
+    seconds: float = 0.0
+    error: str | None = None
+
+
+def _namespace(topic: str) -> str:
+    parts = [p for p in topic.split("/") if p]
+    return parts[0] if len(parts) > 1 else ""
+
+
+def find_cameras(recording: Recording) -> tuple[CameraTopics, CameraTopics]:
+    """The two cameras' topics, by message type and namespace."""
+    topics = recording.inventory().topics
+    images = [t for t, (kind, count) in topics.items() if kind == IMAGE and count]
+    infos = [t for t, (kind, count) in topics.items() if kind == CAMERA_INFO and count]
+    depth_topics, seen = set(), set()
+    for message in recording.messages(set(images)):  # one message of each Image topic tells its kind
+        if message.topic not in seen and is_depth(message.data):
+            depth_topics.add(message.topic)
+        seen.add(message.topic)
+        if seen >= set(images):
+            break
+    cameras = []
+    for namespace in sorted({_namespace(t) for t in images}):
+        colour = [t for t in images if _namespace(t) == namespace and t not in depth_topics]
+        depth = [t for t in images if _namespace(t) == namespace and t in depth_topics]
+        info = [t for t in infos if _namespace(t) == namespace]
+        if len(colour) == len(depth) == len(info) == 1:
+            cameras.append(CameraTopics(colour[0], depth[0], info[0]))
+    if len(cameras) != 2:
+        raise RecordingError(
+            recording.path,
+            f"found {len(cameras)} RGB-D camera(s) (one colour Image, one depth Image and one CameraInfo per "
+            f"namespace; Image topics {images}, CameraInfo topics {infos}); name the two cameras in params",
+        )
+    return cameras[0], cameras[1]
+
+
+def _extrinsics(
+    tree: dict[str, tuple[str, NDArray[np.float64]]], frame1: str, frame2: str
+) -> NDArray[np.float64] | None:
+    def to_root(frame: str) -> tuple[str, NDArray[np.float64]]:
+        pose = np.eye(4)
+        seen = set()
+        while frame in tree and frame not in seen:
+            seen.add(frame)
+            parent, parent_from_child = tree[frame]
+            pose = parent_from_child @ pose
+            frame = parent
+        return frame, pose
+
+    root1, root_from_1 = to_root(frame1)
+    root2, root_from_2 = to_root(frame2)
+    if root1 != root2:
+        return None
+    return invert(root_from_2) @ root_from_1
+
+
+def ingest_recording(
+    recording: Recording,
+    config: IngestConfig,
+    write_row: Callable[[dict[str, Any]], None],
+    recording_id: str,
+) -> IngestReport:
+    """Stream ``recording`` into ``frame`` rows; raises ``RecordingError`` when it cannot be read."""
+    start = time.perf_counter()
+    report = IngestReport(recording_id, recording.kind)
+    cameras = config.cameras or find_cameras(recording)
+    report.cameras = [vars(c) for c in cameras]
+    topic_role = {}
+    for number, topics in enumerate(cameras):
+        topic_role[topics.image] = (number, "image")
+        topic_role[topics.depth] = (number, "depth")
+        topic_role[topics.info] = (number, "info")
+    models: list[CameraModel | None] = [None, None]
+    tree: dict[str, tuple[str, NDArray[np.float64]]] = {}
+    per_camera = [NearestPairer[Any, Any](1_000_000), NearestPairer[Any, Any](1_000_000)]  # colour-depth
+    stereo = NearestPairer[Any, Any](int(config.pair_tolerance_ms * 1e6))
+    index = 0
+
+    def emit(s1: int, frame1: Any, s2: int, frame2: Any) -> None:
+        nonlocal index
+        if models[0] is None or models[1] is None:
+            report.unpaired["no_camera_info"] = report.unpaired.get("no_camera_info", 0) + 1
+            return
+        if frame1[0].shape != frame2[0].shape:
+            raise RecordingError(
+                recording.path, f"the cameras' images differ in size: {frame1[0].shape} vs {frame2[0].shape}"
+            )
+        extrinsics = _extrinsics(tree, models[0].frame_id, models[1].frame_id)
+        report.extrinsics_from = "tf_static" if extrinsics is not None else "none (identity)"
+        write_row(
+            {
+                "recording_id": recording_id,
+                "frame_index": index,
+                "stamp_ns": np.array([s1, s2], np.int64),
+                "rgb": np.stack([frame1[0], frame2[0]]),
+                "depth": np.stack([frame1[1], frame2[1]]),
+                "intrinsics": np.stack([models[0].K, models[1].K]),
+                "distortion": np.stack([models[0].distortion, models[1].distortion]),
+                "camera2_from_camera1": extrinsics if extrinsics is not None else np.eye(4),
+            }
+        )
+        index += 1
+
+    wanted = {*topic_role, config.tf_topic}
+    for message in recording.messages(wanted):
+        if message.topic == config.tf_topic:
+            for parent, child, matrix in tf_transforms(message.data):
+                tree[child] = (parent, matrix)
+            continue
+        camera, role = topic_role[message.topic]
+        if role == "info":
+            models[camera] = models[camera] or camera_model(message.data)
+            continue
+        stamp = stamp_ns(message.data)
+        try:
+            pairs = (
+                per_camera[camera].push_a(stamp, colour_image(message.data))
+                if role == "image"
+                else per_camera[camera].push_b(stamp, depth_image(message.data))
+            )
+        except ValueError as error:
+            raise RecordingError(recording.path, f"{message.topic}: {error}") from error
+        for s, rgb, _, depth in pairs:
+            for pair in stereo.push_a(s, (rgb, depth)) if camera == 0 else stereo.push_b(s, (rgb, depth)):
+                emit(*pair)
+    for camera, pairer in enumerate(per_camera):
+        for s, rgb, _, depth in pairer.finish():
+            for pair in stereo.push_a(s, (rgb, depth)) if camera == 0 else stereo.push_b(s, (rgb, depth)):
+                emit(*pair)
+        report.unpaired[f"camera{camera + 1}_colour_without_depth"] = pairer.unpaired_a
+        report.unpaired[f"camera{camera + 1}_depth_without_colour"] = pairer.unpaired_b
+    for pair in stereo.finish():
+        emit(*pair)
+    report.unpaired["camera1_without_camera2"] = stereo.unpaired_a
+    report.unpaired["camera2_without_camera1"] = stereo.unpaired_b
+    report.frames = index
+    report.seconds = time.perf_counter() - start
+    if index == 0:
+        raise RecordingError(recording.path, f"no stereo frame could be paired ({report.unpaired})")
+    return report

@@ -1,0 +1,59 @@
+"""DVC stage groundtruth: each ingested session's ground-truth OKSM from its ArUco markers.
+
+Reads params ``groundtruth`` and ``data/frames``; writes ``data/groundtruth/<session>.json``
+(extrinsics and where they came from, the OKSM in camera 1's frame, per-part fits, marker
+tracks and triangulated corners). The recorder's truth is never read here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import shutil
+from pathlib import Path
+
+from pipeline.fitting import FitConfig
+from pipeline.groundtruth.session import session_ground_truth
+from pipeline.io import atomic_write_text
+from pipeline.params import load_params
+
+log = logging.getLogger("groundtruth")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", default="params.yaml")
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    params = load_params(args.params, "groundtruth")
+    config = FitConfig(
+        sigma_position=float(params["sigma_position"]),
+        sigma_rotation=math.radians(float(params["sigma_rotation_deg"])),
+    )
+    frames, output = Path(params["frames"]), Path(params["output"])
+    shutil.rmtree(output, ignore_errors=True)
+    output.mkdir(parents=True)
+    for root in sorted(p.parent for p in frames.glob("*/rig.json")):
+        try:
+            result, _ = session_ground_truth(root, config)
+        except ValueError as error:
+            log.error("%s: no ground truth: %s", root.name, error)
+            atomic_write_text(
+                output / f"{root.name}.json", json.dumps({"session": root.name, "error": str(error)})
+            )
+            continue
+        joints = [(j["link"], j["type"]) for j in result["oksm"]["joints"]]
+        log.info(
+            "%s: extrinsics from %s, %.1f markers a frame, joints in order %s",
+            root.name,
+            result["extrinsics"]["source"],
+            result["markers_per_frame"],
+            joints,
+        )
+        atomic_write_text(output / f"{root.name}.json", json.dumps(result) + "\n")
+
+
+if __name__ == "__main__":
+    main()

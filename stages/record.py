@@ -1,0 +1,63 @@
+"""DVC stage record: the recorder's default raw logs, one session per (category, format).
+
+Reads params ``record``; writes session folders under ``data/raw/sim/`` (demonstration and
+calibration recordings + ``rig.json``) and the truth of each under ``data/truth/sim/``, which
+only the scoring stage reads.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import shutil
+from pathlib import Path
+
+from tqdm import tqdm
+
+from pipeline.params import load_params
+from pipeline.recorder.record import RecorderConfig, record_session
+from pipeline.recorder.rig import RigConfig
+
+log = logging.getLogger("record")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", default="params.yaml")
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    params = load_params(args.params, "record")
+    rig = RigConfig(
+        width=int(params["width"]),
+        height=int(params["height"]),
+        focal=float(params["focal"]),
+        rate_hz=float(params["rate_hz"]),
+        baseline=float(params["baseline"]),
+        distance_scale=float(params["distance_scale"]),
+    )
+    config = RecorderConfig(rig=rig, calibration_views=int(params["calibration_views"]))
+    output, truth = Path(params["output"]), Path(params["truth"])
+    for folder in (output, truth):
+        shutil.rmtree(folder, ignore_errors=True)
+        folder.mkdir(parents=True)
+    formats = list(params["formats"])
+    jobs = [
+        (category, formats[k % len(formats)], int(params["seed"]) * 1000 + k)
+        for k, category in enumerate(
+            c for c in params["categories"] for _ in range(int(params["per_category"]))
+        )
+    ]
+    for category, fmt, seed in tqdm(jobs, desc="record", unit="session"):
+        name = f"{category}-{seed}-{fmt}"
+        summary = record_session(output / name, category, seed, fmt, config, truth / f"{name}.json")
+        log.info(
+            "%s: %d frames, %d markers of %.0f mm",
+            name,
+            summary["frames"],
+            summary["markers"],
+            summary["marker_size_m"] * 1000,
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,77 @@
+"""DVC stage shard_real: recordings with their marker ground truth as ``sequence`` samples.
+
+Reads params ``shard_real``, ``data/frames`` and ``data/groundtruth``; writes
+``data/shards/real/{train,val,test}`` (source ``recording``, point labels -1: unknown).
+Sessions are split by a seeded shuffle in the given proportions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.groundtruth.samples import recording_sample
+from pipeline.oksm import oksm_from_dict
+from pipeline.params import load_params
+from pipeline.shards.provenance import Provenance
+from pipeline.shards.reader import open_dataset
+from pipeline.shards.writer import DatasetWriter
+from pipeline.sim.dataset import _split_counts
+
+log = logging.getLogger("shard_real")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", default="params.yaml")
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    params = load_params(args.params, "shard_real")
+    frames_root, truth_root = Path(params["frames"]), Path(params["groundtruth"])
+    results = [json.loads(p.read_text()) for p in sorted(truth_root.glob("*.json"))]
+    usable = [r for r in results if "error" not in r and r["oksm"]["joints"]]
+    rng = np.random.default_rng(int(params["seed"]))
+    splits = _split_counts(len(usable), {k: float(v) for k, v in params["split_ratios"].items()})
+    splits = [splits[i] for i in rng.permutation(len(usable))]
+    dimensions = {"frames": int(params["frames_per_sample"]), "points": int(params["points"])}
+    with DatasetWriter(params["output"], "sequence", dimensions, Provenance.collect(params=params)) as writer:
+        for result, split in zip(usable, splits, strict=True):
+            root = frames_root / result["session"]
+            dataset = open_dataset(root, "demo")
+            depths, K = [], None
+            for group in dataset.iter_arrays(["depth", "intrinsics"]):
+                depths += [d[0] for d in group["depth"]]
+                K = group["intrinsics"][0][0]
+            assert K is not None
+            made = recording_sample(
+                depths,
+                K,
+                result["corners"],
+                oksm_from_dict(result["oksm"]),
+                dimensions["frames"],
+                dimensions["points"],
+                rng,
+            )
+            if made is None:
+                log.warning("%s: the object is never seen in depth; skipped", result["session"])
+                continue
+            row, chosen = made
+            oksm = row["oksm"]
+            row.update(
+                sample_id=result["session"],
+                object_id=result["session"],
+                category=oksm["category"],
+                source="recording",
+                split=split,
+                seed=-1,
+            )
+            writer.write_rows(split, [row])
+            log.info("%s -> %s (%d joints, frames %s)", result["session"], split, row["dof"], chosen.tolist())
+
+
+if __name__ == "__main__":
+    main()
