@@ -27,7 +27,8 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
             shutil.copy2(REPO / name, work / name)
     (tmp_path / "shared").symlink_to(shared)  # params name ../shared/realdata
     (work / "metrics" / "fit_tracks.json").unlink(missing_ok=True)
-    (work / "metrics" / "render_sim.json").unlink(missing_ok=True)
+    for name in ("render_sim", "ingest", "groundtruth"):
+        (work / "metrics" / f"{name}.json").unlink(missing_ok=True)
     params = yaml.safe_load((work / "params.yaml").read_text())
     params["render_sim"].update(  # tiny: two categories, one PartNet sample each, small clouds
         per_category={"microwave": 2, "furniture": 1},
@@ -37,6 +38,10 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
         height=120,
         workers=2,
     )
+    params["record"].update(
+        categories=["microwave"], per_category=1, formats=["ros2_sqlite3"], rate_hz=8.0, calibration_views=4
+    )
+    params["shard_real"].update(points=128)
     (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     subprocess.run(["git", "init", "-q"], cwd=work, check=True)
     result = subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True)
@@ -50,6 +55,11 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert info.samples == 3 + 8
     assert {p.name for p in (work / "plots" / "sim").glob("*.png")} >= {"microwave.png", "furniture.png"}
     assert json.loads((work / "metrics" / "render_sim.json").read_text())["failed"] == 0
+    # The real-data path: recorder -> ingest -> ground truth -> score, and the real shards.
+    assert json.loads((work / "metrics" / "ingest.json").read_text())["refused"] == 0
+    scores = json.loads((work / "metrics" / "groundtruth.json").read_text())
+    assert scores["sessions"] == 1 and scores["order_accuracy"] == 1.0
+    assert DatasetInfo.read(work / "data" / "shards" / "real").samples == 1
     shown = subprocess.run(
         ["dvc", "metrics", "show"], cwd=work, capture_output=True, text=True, check=True
     ).stdout

@@ -62,7 +62,7 @@ def place_markers(
     configurations: list[Array],
     size: float,
     per_link: int = 6,
-    min_facing: float = 0.35,
+    min_facing: float = 0.45,
 ) -> list[Marker]:
     """Markers of side ``size`` on the base and on every operated link (ids from 0, base first).
 
@@ -80,7 +80,7 @@ def place_markers(
         for link in (name for name, k in labels.items() if k == label):
             visuals = articulation.urdf.link_map[link].visuals
             handles = [
-                (v.origin[:3, 3], float(np.max(v.geometry.box.size)) / 2)
+                (v.origin[:3, 3], np.asarray(v.geometry.box.size) / 2)
                 for v in visuals
                 if v.geometry.box is not None and "handle" in (v.name or "")
             ]
@@ -90,9 +90,13 @@ def place_markers(
                 box = np.asarray(visual.geometry.box.size, float)
                 origin = visual.origin if visual.origin is not None else np.eye(4)
                 for face in _FACES:
-                    for center, normal in _face_spots(box, origin, face, size):
-                        if any(np.linalg.norm(center - h) < 0.75 * size + reach for h, reach in handles):
-                            continue
+                    dims = [box[i] for i in range(3) if face[i] == 0]
+                    side = min(size, min(dims) / (1.5 * 1.05))  # a smaller card where the face is small
+                    if side < 0.6 * size:
+                        continue
+                    for center, normal in _face_spots(box, origin, face, side):
+                        if any(np.all(np.abs(center - h) < 0.75 * side + half) for h, half in handles):
+                            continue  # under a handle
                         facing = np.array(
                             [
                                 _seen(
@@ -105,14 +109,14 @@ def place_markers(
                             ]
                         )
                         if (facing >= min_facing).any():
-                            candidates.append((facing, link, center, normal))
+                            candidates.append((facing, link, center, normal, side))
         coverage = np.zeros(len(configurations))
-        chosen: list[tuple[Array, str, Array, Array]] = []
+        chosen: list[tuple[Array, str, Array, Array, float]] = []
         while candidates and len(chosen) < per_link:
 
             def gain(
-                candidate: tuple[Array, str, Array, Array],
-                chosen: list[tuple[Array, str, Array, Array]] = chosen,
+                candidate: tuple[Array, str, Array, Array, float],
+                chosen: list[tuple[Array, str, Array, Array, float]] = chosen,
                 coverage: Array = coverage,
             ) -> tuple[float, float]:
                 seen = candidate[0] >= min_facing
@@ -125,12 +129,14 @@ def place_markers(
 
             best = max(candidates, key=gain)
             candidates = [
-                c for c in candidates if np.linalg.norm(c[2] - best[2]) > 1.6 * size or c[1] != best[1]
+                c
+                for c in candidates
+                if np.linalg.norm(c[2] - best[2]) > 0.8 * (c[4] + best[4]) or c[1] != best[1]
             ]
             chosen.append(best)
             coverage += best[0] >= min_facing
-        for _, link, center, normal in chosen:
-            corners = _corners(poses[0][link], center, normal, size)
+        for _, link, center, normal, side in chosen:
+            corners = _corners(poses[0][link], center, normal, side)
             markers.append(Marker(len(markers), link, label, corners, normal))
     return markers
 

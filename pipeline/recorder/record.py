@@ -52,7 +52,7 @@ class RecorderConfig:
     """Cameras and sensor noise."""
     dictionary: str = "DICT_4X4_50"
     """ArUco dictionary of the object's markers."""
-    marker_pixels: float = 28.0
+    marker_pixels: float = 36.0
     """Marker side as seen at the object's distance, pixels (sets the printed size)."""
     markers_per_link: int = 6
     """Most markers on one part."""

@@ -30,7 +30,7 @@ class RigConfig:
     """Distance to the object's centre, as a multiple of the one at which it fills the image height."""
     azimuth_deg: tuple[float, float] = (10.0, 30.0)
     """Range of the rig's horizontal angle from the object's front (camera 1 on the positive side)."""
-    elevation_deg: tuple[float, float] = (25.0, 40.0)
+    elevation_deg: tuple[float, float] = (30.0, 45.0)
     """Range of the rig's angle above the horizontal."""
     rate_hz: float = 15.0
     """Frame rate of both cameras."""

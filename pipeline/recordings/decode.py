@@ -50,8 +50,10 @@ def _pixels(message: Any, dtype: np.dtype, channels: int) -> NDArray[Any]:
             f"{message.encoding} image {width}x{height}: {data.size} bytes, step {step}, "
             f"expected at least {row} per row"
         )
-    rows = data[: step * height].reshape(height, step)[:, :row]
     dtype = dtype.newbyteorder(">") if getattr(message, "is_bigendian", 0) and dtype.itemsize > 1 else dtype
+    if step == row:  # no row padding: a view of the message's buffer, no copy
+        return data[: step * height].view(dtype).reshape(height, width, channels)
+    rows = data[: step * height].reshape(height, step)[:, :row]
     return np.ascontiguousarray(rows).view(dtype).reshape(height, width, channels)
 
 
@@ -66,7 +68,10 @@ def colour_image(message: Any) -> NDArray[np.uint8]:
     if encoding not in COLOUR_ENCODINGS:
         raise DecodeError(f"unknown colour encoding {encoding!r} (known: {', '.join(COLOUR_ENCODINGS)})")
     channels, order = COLOUR_ENCODINGS[encoding]
-    return np.ascontiguousarray(_pixels(message, np.dtype(np.uint8), channels)[..., order])
+    pixels = _pixels(message, np.dtype(np.uint8), channels)
+    if channels == 3 and order == [0, 1, 2]:
+        return pixels  # rgb8 as stored
+    return np.ascontiguousarray(pixels[..., order])
 
 
 def depth_image(message: Any) -> NDArray[np.float32]:

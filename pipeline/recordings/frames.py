@@ -27,7 +27,12 @@ class _LazyDataset:
         if self.writer is None:
             height, width = row["depth"].shape[1:]
             self.writer = DatasetWriter(
-                self.root, "frame", {"height": height, "width": width}, self.provenance, row_group_rows=8
+                self.root,
+                "frame",
+                {"height": height, "width": width},
+                self.provenance,
+                row_group_rows=8,
+                compression_level=1,  # images: zstd 1 is nearly as small and twice as fast
             )
             self.writer.__enter__()
         self.writer.write_rows(split, [row])

@@ -22,6 +22,7 @@ from pipeline.shards.schema import (
     META_PROVENANCE,
     META_SCHEMA_NAME,
     META_SCHEMA_VERSION,
+    field_dtype,
     field_shape,
     load_schema,
 )
@@ -148,7 +149,7 @@ def columns_to_numpy(table: pa.Table, schema: pa.Schema) -> dict[str, np.ndarray
         column = table.column(name)
         shape = field_shape(field)
         if shape is not None:
-            out[name] = fixed_array(column, shape)
+            out[name] = fixed_array(column, shape, field_dtype(field))
         elif (
             pa.types.is_integer(field.type)
             or pa.types.is_floating(field.type)

@@ -3,9 +3,11 @@
 A schema file (``schemas/<name>.v<version>.json``) lists each field with its type, unit,
 shape and meaning. Types are a primitive name (``"float32"``), a fixed-size array
 (``{"fixed": "float32", "shape": ["frames", "points", 3]}``, stored flat so that NumPy sees
-it without per-row Python), a variable list (``{"list": T}``), a struct
-(``{"struct": [fields]}``) or another table's row (``{"table": "oksm"}``). Named dimensions
-(``frames``, ``points``) are bound when the schema is built.
+it without per-row Python; with ``"storage": "bytes"`` stored as one fixed-size binary value
+per row, which Parquet writes and reads several times faster for images), a variable list
+(``{"list": T}``), a struct (``{"struct": [fields]}``) or another table's row
+(``{"table": "oksm"}``). Named dimensions (``frames``, ``points``) are bound when the schema
+is built.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pyarrow as pa
 
 #: Folder of the schema files; ``OKSM_SCHEMAS_DIR`` overrides it.
@@ -106,7 +109,10 @@ def _type(spec: Any, dims: Mapping[str, int], where: str) -> pa.DataType:
     if isinstance(spec, Mapping):
         if "fixed" in spec:
             size = math.prod(_shape(spec, dims, where))
-            return pa.list_(_type(spec["fixed"], dims, where), size)
+            element = _type(spec["fixed"], dims, where)
+            if spec.get("storage") == "bytes":
+                return pa.binary(size * element.bit_width // 8)
+            return pa.list_(element, size)
         if "list" in spec:
             return pa.list_(_type(spec["list"], dims, where))
         if "struct" in spec:
@@ -125,6 +131,7 @@ def _field(spec: Mapping[str, Any], dims: Mapping[str, int], where: str) -> pa.F
     type_spec = spec["type"]
     if isinstance(type_spec, Mapping) and "fixed" in type_spec:
         metadata["shape"] = json.dumps(_shape(type_spec, dims, where))
+        metadata["dtype"] = str(type_spec["fixed"])
     return pa.field(
         str(spec["name"]),
         _type(type_spec, dims, where),
@@ -162,6 +169,13 @@ def load_schema(name: str, version: int | None = None) -> TableSchema:
         fields=tuple(raw["fields"]),
         path=path,
     )
+
+
+def field_dtype(field: pa.Field) -> np.dtype[Any]:
+    """NumPy dtype of a fixed-size array field's elements (list or bytes storage)."""
+    if field.metadata and b"dtype" in field.metadata:
+        return np.dtype(field.metadata[b"dtype"].decode())
+    return np.dtype(field.type.value_type.to_pandas_dtype())
 
 
 def field_shape(field: pa.Field) -> tuple[int, ...] | None:

@@ -1,6 +1,6 @@
 """Running statistics of a dataset's columns, stored beside the data (``meta/stats.json``).
 
-Fixed-size float arrays get per-component mean / std / min / max over their last axis (so
+Fixed-size float arrays (list storage) get per-component mean / std / min / max over their last axis (so
 ``points`` gives per-x/y/z figures, what a model's normaliser needs); integer and string
 scalars get value counts.
 """
@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from pipeline.shards.schema import field_shape
+from pipeline.shards.schema import field_dtype, field_shape
 from pipeline.shards.table import fixed_array
 
 #: Value counts are kept only for columns with at most this many distinct values.
@@ -61,11 +61,18 @@ class ColumnStats:
     def __init__(self, schema: pa.Schema) -> None:
         self._moments: dict[str, _Moments] = {}
         self._shapes: dict[str, tuple[int, ...]] = {}
+        self._dtypes: dict[str, np.dtype[Any]] = {}
         self._counts: dict[str, Counter[Any]] = {}
         for field in schema:
             shape = field_shape(field)
-            if shape is not None and pa.types.is_floating(field.type.value_type):
+            # Images (bytes storage) get no per-column moments: per-pixel-column figures mean nothing.
+            if (
+                shape is not None
+                and field_dtype(field).kind == "f"
+                and pa.types.is_fixed_size_list(field.type)
+            ):
                 self._shapes[field.name] = shape
+                self._dtypes[field.name] = field_dtype(field)
                 self._moments[field.name] = _Moments(shape[-1])
             elif pa.types.is_integer(field.type) or pa.types.is_string(field.type):
                 self._counts[field.name] = Counter()
@@ -73,7 +80,7 @@ class ColumnStats:
     def add(self, table: pa.Table) -> None:
         """Fold a table's rows into the statistics."""
         for name, moments in self._moments.items():
-            values = fixed_array(table.column(name), self._shapes[name])
+            values = fixed_array(table.column(name), self._shapes[name], self._dtypes[name])
             moments.add(values.reshape(-1, self._shapes[name][-1]))
         for name, counter in self._counts.items():
             if len(counter) <= MAX_DISTINCT:  # past that, counts stop (ids, free text)

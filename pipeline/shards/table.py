@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from pipeline.shards.schema import field_shape
+from pipeline.shards.schema import field_dtype, field_shape
 
 
 class RowError(ValueError):
@@ -21,7 +21,7 @@ class RowError(ValueError):
 
 def _fixed_column(name: str, values: Sequence[Any], field: pa.Field, first_row: int) -> pa.Array:
     shape = field_shape(field) or (field.type.list_size,)
-    dtype = field.type.value_type.to_pandas_dtype()
+    dtype = field_dtype(field)
     arrays = []
     for offset, value in enumerate(values):
         array = np.asarray(value)
@@ -31,6 +31,8 @@ def _fixed_column(name: str, values: Sequence[Any], field: pa.Field, first_row: 
             raise RowError(f"row {first_row + offset}, field {name!r}: dtype {array.dtype}, expected {dtype}")
         arrays.append(array)
     flat = np.stack(arrays).astype(dtype, copy=False).reshape(-1) if arrays else np.empty(0, dtype)
+    if pa.types.is_fixed_size_binary(field.type):  # bytes storage: the same memory, one value a row
+        return pa.FixedSizeBinaryArray.from_buffers(field.type, len(arrays), [None, pa.py_buffer(flat)])
     return pa.FixedSizeListArray.from_arrays(pa.array(flat, type=field.type.value_type), field.type.list_size)
 
 
@@ -42,7 +44,7 @@ def rows_to_table(rows: Sequence[Mapping[str, Any]], schema: pa.Schema, first_ro
         if missing:
             raise RowError(f"row {first_row + missing[0]}: missing field {field.name!r}")
         values = [row[field.name] for row in rows]
-        if pa.types.is_fixed_size_list(field.type):
+        if pa.types.is_fixed_size_list(field.type) or pa.types.is_fixed_size_binary(field.type):
             columns.append(_fixed_column(field.name, values, field, first_row))
             continue
         try:
@@ -57,10 +59,24 @@ def rows_to_table(rows: Sequence[Mapping[str, Any]], schema: pa.Schema, first_ro
     return pa.Table.from_arrays(columns, schema=schema)
 
 
-def fixed_array(column: pa.Array | pa.ChunkedArray, shape: Sequence[int]) -> np.ndarray:
-    """A fixed-size-list column as an (rows, *shape) NumPy array: a view when there is one chunk."""
+def fixed_array(
+    column: pa.Array | pa.ChunkedArray, shape: Sequence[int], dtype: np.dtype[Any] | None = None
+) -> np.ndarray:
+    """A fixed-size array column as an (rows, *shape) NumPy array: a view when there is one chunk.
+
+    ``dtype`` is needed for bytes storage (``field_dtype`` gives it).
+    """
     if isinstance(column, pa.ChunkedArray):
-        chunks = [fixed_array(chunk, shape) for chunk in column.chunks]
+        chunks = [fixed_array(chunk, shape, dtype) for chunk in column.chunks]
+        if not chunks:
+            return np.empty((0, *shape), dtype or np.float32)
         return chunks[0] if len(chunks) == 1 else np.concatenate(chunks)
+    if pa.types.is_fixed_size_binary(column.type):
+        if dtype is None:
+            raise ValueError("a bytes-storage column needs its dtype (see field_dtype)")
+        width = column.type.byte_width
+        buffer = column.buffers()[1]
+        data = np.frombuffer(buffer, dtype=np.uint8, count=len(column) * width, offset=column.offset * width)
+        return data.view(dtype).reshape(len(column), *shape)
     values = column.flatten()  # respects slicing offsets, unlike .values
     return values.to_numpy(zero_copy_only=False).reshape(len(column), *shape)

@@ -110,6 +110,8 @@ class ShardWriter:
             compression=COMPRESSION,
             compression_level=self.compression_level,
             write_statistics=indexed or False,
+            # Dictionaries only where values repeat (strings); on arrays they cost time for nothing.
+            use_dictionary=[f.name for f in self.schema if pa.types.is_string(f.type)] or False,
         )
 
     def _finish_shard(self) -> None:
@@ -165,6 +167,7 @@ class DatasetWriter:
         *,
         target_shard_bytes: int = 256 << 20,
         row_group_rows: int = 64,
+        compression_level: int = 3,
     ) -> None:
         self.root = Path(root)
         self.table_schema = load_schema(table)
@@ -172,7 +175,11 @@ class DatasetWriter:
         self.dimensions = dict(dimensions)
         self.provenance = provenance
         self.staging = self.root.with_name(f".{self.root.name}.staging")
-        self.options = {"target_shard_bytes": target_shard_bytes, "row_group_rows": row_group_rows}
+        self.options = {
+            "target_shard_bytes": target_shard_bytes,
+            "row_group_rows": row_group_rows,
+            "compression_level": compression_level,
+        }
         self.splits: dict[str, ShardWriter] = {}
 
     def __enter__(self) -> DatasetWriter:

@@ -1,0 +1,146 @@
+"""Ingest throughput against bare reading of the same logs, and memory against recording length.
+
+    python benchmarks/ingest_logs.py [--frames 60] [--width 640 --height 480]
+
+Writes synthetic stereo RGB-D recordings in the four formats (textured images, depth in mm),
+then for each: reads every message's raw bytes with the bare reader (rosbags AnyReader, or
+mcap for plain MCAP) and runs the full ingest (decode, pairing, frame-table Parquet write),
+printing MB of log per second and their ratio (goal >= 0.5). Then the peak RSS of ingesting a
+recording ten times longer against the short one (goal <= 1.2x), each in a fresh process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.geometry import make_transform
+from pipeline.recordings.writers import FORMATS, SUFFIX, RecordingWriter
+
+RATIO_GOAL, MEMORY_GOAL = 0.5, 1.2
+
+
+def write_recording(path: Path, fmt: str, frames: int, width: int, height: int) -> None:
+    """A stereo recording of ``frames`` frames with camera-like content."""
+    rng = np.random.default_rng(0)
+    K = np.array([[600.0, 0, width / 2 - 0.5], [0, 600.0, height / 2 - 0.5], [0, 0, 1]])
+    v, u = np.mgrid[0:height, 0:width]
+    base = np.stack([(u * 255 // width), (v * 255 // height), ((u + v) * 127 // (width + height))], -1)
+    with RecordingWriter(path, fmt) as writer:
+        writer.write(
+            "/tf_static", writer.tf(0, [("cam1", "cam2", make_transform(np.eye(3), [0.3, 0, 0]))]), 1
+        )
+        for i in range(frames):
+            for camera in (1, 2):
+                stamp = 1_000_000_000 + i * 66_666_667 + camera * 1_000_000
+                rgb = np.clip(base + rng.normal(0, 3, base.shape), 0, 255).astype(np.uint8)
+                depth = (800 + (u + i) % 400 + rng.normal(0, 2, u.shape)).astype(np.uint16)
+                writer.write(
+                    f"/camera{camera}/color/camera_info",
+                    writer.camera_info(stamp, f"cam{camera}", width, height, K, np.zeros(5)),
+                    stamp,
+                )
+                writer.write(
+                    f"/camera{camera}/color/image_raw",
+                    writer.image(stamp, f"cam{camera}", rgb, "rgb8"),
+                    stamp,
+                )
+                writer.write(
+                    f"/camera{camera}/depth/image_raw",
+                    writer.image(stamp, f"cam{camera}", depth, "16UC1"),
+                    stamp,
+                )
+
+
+def size_of(path: Path) -> int:
+    return sum(p.stat().st_size for p in ([path] if path.is_file() else path.rglob("*")) if p.is_file())
+
+
+def bare_read(path: Path, fmt: str) -> float:
+    """Seconds to read every message's bytes without decoding."""
+    start = time.perf_counter()
+    if fmt == "mcap":
+        from mcap.reader import make_reader
+
+        with path.open("rb") as stream:
+            for _ in make_reader(stream).iter_messages():
+                pass
+    else:
+        from rosbags.highlevel import AnyReader
+        from rosbags.typesys import Stores, get_typestore
+
+        store = get_typestore(Stores.ROS1_NOETIC if fmt == "ros1" else Stores.ROS2_HUMBLE)
+        with AnyReader([path], default_typestore=store) as reader:
+            for _ in reader.messages():
+                pass
+    return time.perf_counter() - start
+
+
+def ingest(path: Path, out: Path) -> float:
+    """Seconds for the full ingest of ``path`` into a frame table under ``out``."""
+    from pipeline.recordings.formats import Recording
+    from pipeline.recordings.frames import _LazyDataset
+    from pipeline.recordings.ingest import IngestConfig, ingest_recording
+    from pipeline.shards.provenance import Provenance
+
+    start = time.perf_counter()
+    dataset = _LazyDataset(out, Provenance())
+    ingest_recording(Recording(path), IngestConfig(), lambda row: dataset.write("demo", row), path.name)
+    dataset.close(None)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--frames", type=int, default=60)
+    parser.add_argument("--width", type=int, default=640)
+    parser.add_argument("--height", type=int, default=480)
+    parser.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        ingest(Path(args.child[0]), Path(args.child[1]))
+        print(json.dumps({"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+        return
+    work = Path(tempfile.mkdtemp(prefix="oksm-ingest-bench-"))
+    print(f"{args.frames} stereo frames at {args.width}x{args.height}, rgb8 + 16UC1 depth")
+    print(f"{'format':<13} {'MB':>6} {'bare MB/s':>10} {'ingest MB/s':>12} {'ratio':>6}")
+    ratios = []
+    for fmt in FORMATS:
+        path = work / f"demo_{fmt}{SUFFIX[fmt]}"
+        write_recording(path, fmt, args.frames, args.width, args.height)
+        megabytes = size_of(path) / 1e6
+        bare = megabytes / bare_read(path, fmt)
+        full = megabytes / ingest(path, work / f"frames_{fmt}")
+        ratios.append(full / bare)
+        print(f"{fmt:<13} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f}")
+    print(f"ingest/bare ratio: worst {min(ratios):.2f} (goal >= {RATIO_GOAL})")
+    peaks = []
+    for frames in (args.frames, 10 * args.frames):
+        path = work / f"memory_{frames}.mcap"
+        write_recording(path, "mcap", frames, args.width, args.height)
+        result = subprocess.run(
+            [sys.executable, __file__, "--child", str(path), str(work / f"m{frames}")],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        peaks.append(json.loads(result.stdout.strip().splitlines()[-1])["peak_rss_mb"])
+        path.unlink()
+    print(
+        f"peak RSS: {peaks[0]:.0f} MB for {args.frames} frames, {peaks[1]:.0f} MB for {10 * args.frames} "
+        f"frames: {peaks[1] / peaks[0]:.2f}x (goal <= {MEMORY_GOAL}x)"
+    )
+
+
+if __name__ == "__main__":
+    main()

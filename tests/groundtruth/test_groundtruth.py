@@ -1,0 +1,77 @@
+"""The real-data path on recordings the recorder makes: triangulation accuracy, the ground-truth
+OKSM against the recorder's truth, the order of a two-joint demonstration, real shards."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from pipeline.groundtruth.score import corner_errors_mm, score_oksm
+from pipeline.groundtruth.session import session_ground_truth
+from pipeline.oksm import oksm_from_dict
+from pipeline.recorder.record import RecorderConfig, record_session
+from pipeline.recorder.rig import RigConfig
+from pipeline.recordings.frames import ingest_session
+from pipeline.recordings.ingest import IngestConfig
+from pipeline.recordings.sessions import open_session
+from pipeline.shards.provenance import Provenance
+from tests.sim.conftest import require_sapien
+
+
+def _session(root: Path, category: str, seed: int, fmt: str) -> tuple[dict[str, Any], dict[str, Any], Any]:
+    require_sapien()
+    config = RecorderConfig(rig=RigConfig(rate_hz=10.0), calibration_views=6)
+    record_session(root / "raw" / "s", category, seed, fmt, config, root / "truth.json")
+    ingest_session(open_session(root / "raw" / "s"), IngestConfig(), root / "frames", Provenance())
+    shutil.copy(root / "raw" / "s" / "rig.json", root / "frames" / "s" / "rig.json")
+    result, frames = session_ground_truth(root / "frames" / "s")
+    return result, json.loads((root / "truth.json").read_text()), frames
+
+
+@pytest.fixture(scope="module")
+def microwave(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], dict[str, Any], Any]:
+    """A one-door microwave about 1 m from the rig, recorded as a ROS 1 bag."""
+    return _session(tmp_path_factory.mktemp("microwave"), "microwave", 3, "ros1")
+
+
+def test_calibration_recovers_the_extrinsics_that_tf_static_gets_wrong(microwave: Any) -> None:
+    from scipy.spatial.transform import Rotation
+
+    result, truth, _ = microwave
+    estimated, true = (
+        np.asarray(result["extrinsics"]["camera2_from_camera1"]),
+        np.asarray(truth["camera2_from_camera1"]),
+    )
+    assert result["extrinsics"]["source"] == "charuco"
+    assert np.linalg.norm(estimated[:3, 3] - true[:3, 3]) < 0.002  # tf_static is 10 mm off on purpose
+    assert np.degrees(Rotation.from_matrix(estimated[:3, :3] @ true[:3, :3].T).magnitude()) < 0.1  # and 1 deg
+
+
+def test_triangulated_corners_are_accurate(microwave: Any) -> None:
+    _, truth, frames = microwave
+    errors = corner_errors_mm(frames, truth)
+    assert len(errors) > 500
+    assert np.median(errors) < 4.0, np.median(errors)
+
+
+def test_the_door_is_found_with_its_axis_and_states(microwave: Any) -> None:
+    result, truth, _ = microwave
+    score = score_oksm(oksm_from_dict(result["oksm"]), truth)
+    assert score["dof_right"] and score["order_right"]
+    (joint,) = score["joints"]
+    assert joint["type_right"] and joint["direction_deg"] < 3.0 and joint["position_mm"] < 10.0
+    assert joint["state_error"] < 2.0  # degrees
+
+
+def test_the_order_of_a_two_joint_demonstration(tmp_path: Path) -> None:
+    """A cabinet whose door is opened before its drawer, recorded as plain MCAP."""
+    result, truth, _ = _session(tmp_path, "furniture", 4, "mcap")
+    score = score_oksm(oksm_from_dict(result["oksm"]), truth)
+    assert [j["link"] for j in result["oksm"]["joints"]] == ["door_2", "drawer_1"]
+    assert score["order_right"] and score["dof_right"]
+    assert all(j["type_right"] and j["direction_deg"] < 3.0 for j in score["joints"])

@@ -1,0 +1,126 @@
+"""Ingest: the four formats give the same frames; pairing under jitter; camera topics found or refused."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.geometry import make_transform
+from pipeline.recordings.decode import DecodeError, colour_image, depth_image
+from pipeline.recordings.formats import Recording, RecordingError
+from pipeline.recordings.ingest import IngestConfig, ingest_recording
+from pipeline.recordings.pairing import NearestPairer
+from pipeline.recordings.writers import FORMATS, SUFFIX, RecordingWriter
+from tests.conftest import REALDATA, require
+
+K = np.array([[60.0, 0, 31.5], [0, 60.0, 23.5], [0, 0, 1]])
+
+
+def _write(path: Path, fmt: str, frames: int, jitter_ns: list[int], drop: set[int] = frozenset()) -> None:  # type: ignore[assignment]
+    with RecordingWriter(path, fmt) as writer:
+        camera1_from_camera2 = make_transform(np.eye(3), [0.3, 0.0, 0.0])
+        writer.write("/tf_static", writer.tf(0, [("cam1_optical", "cam2_optical", camera1_from_camera2)]), 1)
+        rng = np.random.default_rng(0)
+        for i in range(frames):
+            for camera in (1, 2):
+                if camera == 2 and i in drop:
+                    continue
+                stamp = 1_000_000_000 + i * 66_666_667 + (jitter_ns[i] if camera == 2 else 0)
+                frame = f"cam{camera}_optical"
+                rgb = rng.integers(0, 255, (48, 64, 3), dtype=np.uint8)
+                depth = rng.integers(300, 3000, (48, 64), dtype=np.uint16)
+                writer.write(
+                    f"/cam{camera}/color/camera_info",
+                    writer.camera_info(stamp, frame, 64, 48, K, np.zeros(5)),
+                    stamp,
+                )
+                writer.write(f"/cam{camera}/color/image_raw", writer.image(stamp, frame, rgb, "rgb8"), stamp)
+                writer.write(
+                    f"/cam{camera}/depth/image_raw", writer.image(stamp, frame, depth, "16UC1"), stamp
+                )
+
+
+def _ingest(path: Path, tolerance_ms: float = 10.0) -> tuple[list[dict[str, object]], object]:
+    rows: list[dict[str, object]] = []
+    report = ingest_recording(
+        Recording(path), IngestConfig(pair_tolerance_ms=tolerance_ms), rows.append, path.name
+    )
+    return rows, report
+
+
+def test_the_four_formats_give_the_same_frames(tmp_path: Path) -> None:
+    results = {}
+    for fmt in FORMATS:
+        path = tmp_path / f"demo_{fmt}{SUFFIX[fmt]}"
+        _write(path, fmt, 6, [0] * 6)
+        results[fmt] = _ingest(path)[0]
+    reference = results["ros2_sqlite3"]
+    assert len(reference) == 6
+    for fmt, rows in results.items():
+        assert len(rows) == len(reference), fmt
+        for row, expected in zip(rows, reference, strict=True):
+            for key in ("stamp_ns", "rgb", "depth", "intrinsics", "camera2_from_camera1"):
+                assert np.array_equal(np.asarray(row[key]), np.asarray(expected[key])), (fmt, key)
+    first = reference[0]
+    assert np.allclose(np.asarray(first["camera2_from_camera1"])[:3, 3], [-0.3, 0, 0])  # from /tf_static
+    assert (
+        np.asarray(first["depth"]).dtype == np.float32 and np.asarray(first["depth"]).max() < 3.0
+    )  # mm -> m
+
+
+def test_pairing_under_jitter_and_a_dropped_frame(tmp_path: Path) -> None:
+    jitter = [3_000_000, -4_000_000, 2_000_000, -1_000_000, 4_000_000, -3_000_000, 0, 1_000_000]
+    path = tmp_path / "jitter.mcap"
+    _write(path, "mcap", 8, jitter, drop={5})
+    rows, report = _ingest(path, tolerance_ms=10.0)
+    assert len(rows) == 7
+    gaps = [int(np.diff(np.asarray(r["stamp_ns"]))[0]) for r in rows]
+    assert gaps == [j for i, j in enumerate(jitter) if i != 5]
+    assert report.unpaired["camera1_without_camera2"] == 1  # type: ignore[attr-defined]
+    rows, _ = _ingest(path, tolerance_ms=2.0)  # tighter than the jitter: the far ones are left out
+    assert len(rows) == sum(abs(j) <= 2_000_000 for i, j in enumerate(jitter) if i != 5)
+
+
+def test_pairer_memory_stays_bounded_on_a_long_stream() -> None:
+    pairer: NearestPairer[int, int] = NearestPairer(10_000_000)
+    pairs, held = 0, 0
+    for i in range(20_000):
+        stamp = i * 33_000_000
+        pairs += len(list(pairer.push_a(stamp, i)))
+        pairs += len(list(pairer.push_b(stamp + 2_000_000, i)))
+        held = max(held, pairer.held)
+    pairs += len(list(pairer.finish()))
+    assert pairs == 20_000 and held <= 4
+
+
+def test_a_recording_without_two_rgbd_cameras_is_refused_naming_the_topics() -> None:
+    path = require(REALDATA / "mcap/ros2_sensor_msgs/rosbag2_2025_09_10-13_03_56_0.mcap")
+    with pytest.raises(RecordingError) as caught:
+        _ingest(path)
+    assert "found 0 RGB-D camera(s)" in str(caught.value) and "/image" in str(caught.value)
+
+
+class _Image:
+    def __init__(self, encoding: str, data: bytes, height: int = 2, width: int = 2, step: int = 0) -> None:
+        self.encoding, self.data, self.height, self.width = (
+            encoding,
+            np.frombuffer(data, np.uint8),
+            height,
+            width,
+        )
+        self.step, self.is_bigendian = step or len(data) // height, 0
+
+
+def test_image_encodings_decode_and_unknown_ones_are_refused() -> None:
+    bgr = _Image("bgr8", bytes([1, 2, 3] * 4))
+    assert colour_image(bgr)[0, 0].tolist() == [3, 2, 1]
+    mono = _Image("mono8", bytes([7, 8, 9, 10]))
+    assert colour_image(mono)[1, 1].tolist() == [10, 10, 10]
+    depth = _Image("32FC1", np.array([1.5, np.nan, 0.0, 2.0], np.float32).tobytes())
+    assert depth_image(depth).tolist() == [[1.5, 0.0], [0.0, 2.0]]
+    with pytest.raises(DecodeError, match="yuv422"):
+        colour_image(_Image("yuv422", bytes(8)))
+    with pytest.raises(DecodeError, match="bytes"):
+        colour_image(_Image("rgb8", bytes(5), step=6))
