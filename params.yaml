@@ -58,7 +58,7 @@ record:
   height: 480
   focal: 600.0                 # px
   baseline: 0.3                # m between the cameras
-  distance_scale: 1.1          # rig distance, multiple of the one at which the object fills the image
+  distance_scale: 1.0          # rig distance, multiple of the one at which the object fills the image
   rate_hz: 15.0
   calibration_views: 8         # board poses (3 frames each)
   seed: 0

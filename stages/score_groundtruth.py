@@ -80,6 +80,8 @@ def main() -> None:
         "part_motion_error_deg": _stats(motion_deg),
         "axis_direction_deg": _stats([j["direction_deg"] for j in joints]),
         "axis_position_mm": _stats([j["position_mm"] for j in joints]),
+        # A slider's axis may be any parallel line: only hinges have a position markers can pin down.
+        "axis_position_mm_revolute": _stats([j["position_mm"] for j in joints if j["state_unit"] == "deg"]),
         "state_error_deg": _stats([j["state_error"] for j in joints if j["state_unit"] == "deg"]),
         "state_error_cm": _stats([j["state_error"] for j in joints if j["state_unit"] == "cm"]),
         "type_accuracy": float(np.mean([j["type_right"] for j in joints])) if joints else 0.0,

@@ -26,12 +26,15 @@ class RigConfig:
     """Focal length, pixels (square pixels, principal point at the image centre)."""
     baseline: float = 0.3
     """Distance between the two cameras, metres."""
-    distance_scale: float = 1.3
+    distance_scale: float = 1.0
     """Distance to the object's centre, as a multiple of the one at which it fills the image height."""
     azimuth_deg: tuple[float, float] = (10.0, 30.0)
     """Range of the rig's horizontal angle from the object's front (camera 1 on the positive side)."""
     elevation_deg: tuple[float, float] = (30.0, 45.0)
     """Range of the rig's angle above the horizontal."""
+    supersample: int = 2
+    """Render at this many times the resolution and average down: edges come out anti-aliased,
+    as a real lens makes them (an aliased edge costs ArUco corners about half a pixel)."""
     rate_hz: float = 15.0
     """Frame rate of both cameras."""
     stamp_jitter_ms: float = 3.0

@@ -64,6 +64,19 @@ def card_corners(marker: Marker) -> Array:
     return center + (marker.corners - center) * (1 + 2 * QUIET_ZONE)
 
 
+def _downsample(
+    colour: NDArray[np.float32], depth: NDArray[np.float32], scale: int
+) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
+    """Average ``scale`` x ``scale`` blocks: colour over all samples, depth over the valid ones."""
+    height, width = colour.shape[0] // scale, colour.shape[1] // scale
+    blocks = colour.reshape(height, scale, width, scale, 3).mean(axis=(1, 3))
+    rgb = (blocks * 255 + 0.5).astype(np.uint8)
+    samples = depth.reshape(height, scale, width, scale)
+    valid = (samples > 0).sum(axis=(1, 3))
+    total = samples.sum(axis=(1, 3))
+    return rgb, np.where(valid == scale * scale, total / np.maximum(valid, 1), 0.0).astype(np.float32)
+
+
 class RecorderScene:
     """Renders colour and depth from both cameras of a ``RigConfig``."""
 
@@ -92,7 +105,10 @@ class RecorderScene:
         self.hand = hand.build_kinematic(name="hand")
         fovy = 2 * math.atan(rig.height / 2 / rig.focal)
         self.cameras = [
-            self.scene.add_camera(f"camera{k}", rig.width, rig.height, fovy, 0.05, 20.0) for k in (1, 2)
+            self.scene.add_camera(
+                f"camera{k}", rig.width * rig.supersample, rig.height * rig.supersample, fovy, 0.05, 20.0
+            )
+            for k in (1, 2)
         ]
         self.articulation: Any = None
         self.cards: list[tuple[Any, str, Array]] = []
@@ -156,7 +172,6 @@ class RecorderScene:
             camera.take_picture()
             colour = camera.get_picture("Color")
             position = camera.get_picture("Position")
-            rgb = (np.clip(colour[..., :3], 0, 1) * 255 + 0.5).astype(np.uint8)
             depth = np.where(position[..., 3] < 1.0, -position[..., 2], 0.0).astype(np.float32)
-            images.append((rgb, depth))
+            images.append(_downsample(np.clip(colour[..., :3], 0, 1), depth, self.rig.supersample))
         return images

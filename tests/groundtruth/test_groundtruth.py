@@ -69,9 +69,11 @@ def test_the_door_is_found_with_its_axis_and_states(microwave: Any) -> None:
 
 
 def test_the_order_of_a_two_joint_demonstration(tmp_path: Path) -> None:
-    """A cabinet whose door is opened before its drawer, recorded as plain MCAP."""
-    result, truth, _ = _session(tmp_path, "furniture", 4, "mcap")
+    """A cabinet with a door and a drawer opened one after the other, recorded as plain MCAP."""
+    result, truth, _ = _session(tmp_path, "furniture", 7, "mcap")
     score = score_oksm(oksm_from_dict(result["oksm"]), truth)
-    assert [j["link"] for j in result["oksm"]["joints"]] == ["door_2", "drawer_1"]
+    true_order = [j["link"] for j in truth["oksm"]["joints"]]
+    assert sorted(true_order) == ["door_2", "drawer_1"]
+    assert [j["link"] for j in result["oksm"]["joints"]] == true_order
     assert score["order_right"] and score["dof_right"]
     assert all(j["type_right"] and j["direction_deg"] < 3.0 for j in score["joints"])
