@@ -77,6 +77,7 @@ stages:
       - groundtruth
     outs:
       - ${groundtruth.output}
+      - ${groundtruth.pictures}
 
   # The ground truth scored against the recorder's truth (simulated sessions only).
   score_groundtruth:
@@ -108,3 +109,4 @@ stages:
 plots:
   - plots/fit_tracks/tracks.png
   - plots/sim/
+  - plots/groundtruth/

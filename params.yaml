@@ -78,6 +78,7 @@ groundtruth:
   sigma_position: 0.003        # m, noise floor of the joint fits on marker poses
   sigma_rotation_deg: 1.5
   output: data/groundtruth
+  pictures: plots/groundtruth  # a PNG per session: markers and axes on camera 1, states over time
 
 score_groundtruth:
   groundtruth: data/groundtruth

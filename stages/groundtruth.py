@@ -2,7 +2,8 @@
 
 Reads params ``groundtruth`` and ``data/frames``; writes ``data/groundtruth/<session>.json``
 (extrinsics and where they came from, the OKSM in camera 1's frame, per-part fits, marker
-tracks and triangulated corners). The recorder's truth is never read here.
+tracks and triangulated corners) and ``plots/groundtruth/<session>.png``. The recorder's
+truth is never read here.
 """
 
 from __future__ import annotations
@@ -33,11 +34,13 @@ def main() -> None:
         sigma_rotation=math.radians(float(params["sigma_rotation_deg"])),
     )
     frames, output = Path(params["frames"]), Path(params["output"])
-    shutil.rmtree(output, ignore_errors=True)
-    output.mkdir(parents=True)
+    pictures = Path(params["pictures"])
+    for folder in (output, pictures):
+        shutil.rmtree(folder, ignore_errors=True)
+        folder.mkdir(parents=True)
     for root in sorted(p.parent for p in frames.glob("*/rig.json")):
         try:
-            result, _ = session_ground_truth(root, config)
+            result, _ = session_ground_truth(root, config, pictures / f"{root.name}.png")
         except ValueError as error:
             log.error("%s: no ground truth: %s", root.name, error)
             atomic_write_text(

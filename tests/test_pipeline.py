@@ -60,6 +60,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     scores = json.loads((work / "metrics" / "groundtruth.json").read_text())
     assert scores["sessions"] == 1 and scores["order_accuracy"] == 1.0
     assert DatasetInfo.read(work / "data" / "shards" / "real").samples == 1
+    assert len(list((work / "plots" / "groundtruth").glob("*.png"))) == 1
     shown = subprocess.run(
         ["dvc", "metrics", "show"], cwd=work, capture_output=True, text=True, check=True
     ).stdout

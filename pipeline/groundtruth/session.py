@@ -12,6 +12,7 @@ from pipeline.calibration.charuco import BoardSpec, stereo_extrinsics
 from pipeline.fitting import FitConfig
 from pipeline.groundtruth.fit import ground_truth_oksm
 from pipeline.groundtruth.links import track_parts
+from pipeline.groundtruth.pictures import plot_session
 from pipeline.groundtruth.triangulate import FrameMarkers, StereoCameras, triangulate_frame
 from pipeline.oksm import oksm_to_dict
 from pipeline.shards.reader import open_dataset
@@ -25,9 +26,10 @@ def _rows(root: Path, split: str, columns: list[str]) -> Any:
 
 
 def session_ground_truth(
-    root: Path, config: FitConfig | None = None
+    root: Path, config: FitConfig | None = None, picture: Path | None = None
 ) -> tuple[dict[str, Any], list[FrameMarkers]]:
-    """Ground truth of the session dataset ``root`` (``frame`` table + ``rig.json``)."""
+    """Ground truth of the session dataset ``root`` (``frame`` table + ``rig.json``); with
+    ``picture``, also a PNG of it there."""
     rig = json.loads((root / "rig.json").read_text())
     first = next(_rows(root, "demo", ["intrinsics", "distortion", "camera2_from_camera1"]))
     (K1, K2), (d1, d2) = first["intrinsics"], first["distortion"]
@@ -43,10 +45,11 @@ def session_ground_truth(
             "views": views,
         }
     cameras = StereoCameras(K1, d1, K2, d2, np.asarray(extrinsics["camera2_from_camera1"]))
-    frames = [
-        triangulate_frame(row["rgb"][0], row["rgb"][1], cameras, rig["dictionary"])
-        for row in _rows(root, "demo", ["rgb"])
-    ]
+    frames: list[FrameMarkers] = []
+    ends: list[Any] = []  # camera 1's first and last images, for the picture
+    for row in _rows(root, "demo", ["rgb"]):
+        frames.append(triangulate_frame(row["rgb"][0], row["rgb"][1], cameras, rig["dictionary"]))
+        ends = [ends[0] if ends else np.array(row["rgb"][0]), row["rgb"][0]]
     parts = {int(marker): part for marker, part in rig["markers"].items()}
     tracks = track_parts(frames, parts, cameras)
     oksm, fits = ground_truth_oksm(tracks, rig["base"], root.name, rig.get("category", "unknown"), config)
@@ -63,5 +66,8 @@ def session_ground_truth(
             name: {str(i): c.tolist() for i, c in track.layout.items()} for name, track in tracks.items()
         },
         "corners": [{str(i): c.tolist() for i, c in f.points.items()} for f in frames],
+        "camera1_intrinsics": np.asarray(K1).tolist(),
     }
+    if picture is not None:
+        plot_session((ends[0], np.array(ends[-1])), np.asarray(K1), result, picture)
     return result, frames

@@ -1,0 +1,82 @@
+"""A picture of a session's ground truth: what camera 1 saw, with the triangulated markers and
+the fitted axes drawn on it, and each joint's state over the recording with its onset."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from numpy.typing import NDArray
+
+from pipeline.io import atomic_path
+from pipeline.sim.pictures import LINK_COLOURS
+
+
+def _project(K: NDArray[np.float64], points: NDArray[np.float64]) -> NDArray[np.float64]:
+    z = np.maximum(points[:, 2], 1e-6)
+    return np.stack([K[0, 0] * points[:, 0] / z + K[0, 2], K[1, 1] * points[:, 1] / z + K[1, 2]], axis=1)
+
+
+def plot_session(
+    images: tuple[NDArray[np.uint8], NDArray[np.uint8]],
+    K: NDArray[np.float64],
+    result: dict[str, Any],
+    path: str | Path,
+) -> None:
+    """Camera 1's first and last frames with markers and axes, and the joint states over time."""
+    joints = result["oksm"]["joints"]
+    figure, axes = plt.subplots(1, 3, figsize=(15, 3.9), gridspec_kw={"width_ratios": [1.33, 1.33, 1.2]})
+    for axis, image, index in ((axes[0], images[0], 0), (axes[1], images[1], len(result["corners"]) - 1)):
+        axis.imshow(image)
+        for corners in result["corners"][index].values():
+            pixels = _project(K, np.asarray(corners))
+            axis.plot(*np.vstack([pixels, pixels[:1]]).T, "-", color="yellow", linewidth=1)
+        scale = 0.25
+        for number, joint in enumerate(joints, start=1):
+            position, direction = np.asarray(joint["position"]), np.asarray(joint["direction"])
+            line = _project(K, np.stack([position - scale * direction, position + scale * direction]))
+            colour = LINK_COLOURS[number % len(LINK_COLOURS)]
+            axis.plot(line[:, 0], line[:, 1], "-", color=colour, linewidth=2.5)
+            tip = _project(K, position[None])[0]
+            axis.text(
+                tip[0],
+                tip[1],
+                str(number),
+                color="white",
+                fontsize=9,
+                weight="bold",
+                ha="center",
+                va="center",
+                bbox={"boxstyle": "circle,pad=0.2", "fc": colour, "ec": "none"},
+            )
+        axis.set_title(f"camera 1, frame {index}: markers and fitted axes", fontsize=9)
+        axis.set_axis_off()
+    plot = axes[2]
+    for number, joint in enumerate(joints, start=1):
+        states = np.asarray(joint["states"])
+        revolute = joint["type"] == "revolute"
+        plot.plot(
+            np.degrees(states) if revolute else 100 * states,
+            color=LINK_COLOURS[number % len(LINK_COLOURS)],
+            label=f"{number} {joint['link']} ({'deg' if revolute else 'cm'})",
+        )
+    for part in result["parts"]:
+        if part["onset"] is not None:
+            plot.axvline(part["onset"], color="0.7", linestyle=":", linewidth=1)
+    plot.set_xlabel("frame")
+    plot.set_title("states (dotted: motion onset, which sets the order)", fontsize=9)
+    plot.legend(fontsize=8)
+    figure.suptitle(
+        f"{result['session']}: extrinsics from {result['extrinsics']['source']}, "
+        f"{result['markers_per_frame']:.1f} markers triangulated a frame",
+        fontsize=10,
+    )
+    figure.tight_layout()
+    with atomic_path(path) as temporary:
+        figure.savefig(temporary, format="png", dpi=100)
+    plt.close(figure)
