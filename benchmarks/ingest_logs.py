@@ -87,12 +87,12 @@ def bare_read(path: Path, fmt: str) -> float:
 def ingest(path: Path, out: Path) -> float:
     """Seconds for the full ingest of ``path`` into a frame table under ``out``."""
     from pipeline.recordings.formats import Recording
-    from pipeline.recordings.frames import _LazyDataset
+    from pipeline.recordings.frames import FrameDatasetWriter
     from pipeline.recordings.ingest import IngestConfig, ingest_recording
     from pipeline.shards.provenance import Provenance
 
     start = time.perf_counter()
-    dataset = _LazyDataset(out, Provenance())
+    dataset = FrameDatasetWriter(out, Provenance())
     ingest_recording(Recording(path), IngestConfig(), lambda row: dataset.write("demo", row), path.name)
     dataset.close(None)
     return time.perf_counter() - start

@@ -20,7 +20,7 @@ from pipeline.params import load_params
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.writer import DatasetWriter
-from pipeline.sim.dataset import _split_counts
+from pipeline.sim.dataset import split_counts
 
 log = logging.getLogger("shard_real")
 
@@ -35,7 +35,7 @@ def main() -> None:
     results = [json.loads(p.read_text()) for p in sorted(truth_root.glob("*.json"))]
     usable = [r for r in results if "error" not in r and r["oksm"]["joints"]]
     rng = np.random.default_rng(int(params["seed"]))
-    splits = _split_counts(len(usable), {k: float(v) for k, v in params["split_ratios"].items()})
+    splits = split_counts(len(usable), {k: float(v) for k, v in params["split_ratios"].items()})
     splits = [splits[i] for i in rng.permutation(len(usable))]
     dimensions = {"frames": int(params["frames_per_sample"]), "points": int(params["points"])}
     with DatasetWriter(params["output"], "sequence", dimensions, Provenance.collect(params=params)) as writer:

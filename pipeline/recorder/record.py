@@ -75,7 +75,6 @@ def plan_recording(
 ) -> tuple[Demonstration, Array]:
     """Joint values at the rig's frame rate, and the stamps (seconds from the start)."""
     rate = config.rig.rate_hz
-    segments: list[tuple[int, float, float]] = []  # (operation, start value, end value) per frame block
     targets = []
     for operation in obj.operations:
         span = operation.open_limit - operation.closed
@@ -99,7 +98,6 @@ def plan_recording(
         for _ in range(still):
             values.append(values[-1].copy())
             held.append(k)
-    del segments
     array = np.stack(values)
     qpos = np.stack([obj.articulation.qpos(dict(zip(obj.order, row, strict=True))) for row in array])
     return Demonstration(array, qpos, np.asarray(held)), np.arange(len(array)) / rate

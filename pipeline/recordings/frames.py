@@ -16,8 +16,8 @@ from pipeline.shards.provenance import Provenance
 from pipeline.shards.writer import DatasetWriter
 
 
-class _LazyDataset:
-    """A DatasetWriter opened at the first row, when the image size is known."""
+class FrameDatasetWriter:
+    """Writes a session's ``frame`` rows; its DatasetWriter opens at the first row, when the size is known."""
 
     def __init__(self, root: Path, provenance: Provenance) -> None:
         self.root, self.provenance = root, provenance
@@ -43,7 +43,7 @@ class _LazyDataset:
             self.writer.__exit__(type(error) if error else None, error, tb)
 
 
-def _writer(dataset: _LazyDataset, split: str) -> Callable[[dict[str, Any]], None]:
+def _writer(dataset: FrameDatasetWriter, split: str) -> Callable[[dict[str, Any]], None]:
     return lambda row: dataset.write(split, row)
 
 
@@ -51,7 +51,7 @@ def ingest_session(
     session: Session, config: IngestConfig, root: Path, provenance: Provenance
 ) -> dict[str, Any]:
     """Ingest ``session`` into ``root/<session name>``; returns its report (raises RecordingError)."""
-    dataset = _LazyDataset(root / session.name, provenance)
+    dataset = FrameDatasetWriter(root / session.name, provenance)
     reports = {}
     start = time.perf_counter()
     size = 0

@@ -68,7 +68,7 @@ class Outcome:
     timings: Timings
 
 
-def _split_counts(count: int, ratios: dict[str, float]) -> list[str]:
+def split_counts(count: int, ratios: dict[str, float]) -> list[str]:
     """``count`` split names in the given proportions (largest remainders get the leftovers)."""
     total = sum(ratios.values())
     exact = {name: count * ratios.get(name, 0.0) / total for name in SPLITS}
@@ -87,9 +87,7 @@ def plan_tasks(config: SimDatasetConfig) -> list[SampleTask]:
     tasks = []
     for category in CATEGORIES:
         count = int(config.per_category.get(category, 0))
-        splits = (
-            ["test"] * count if category in config.held_out else _split_counts(count, config.split_ratios)
-        )
+        splits = ["test"] * count if category in config.held_out else split_counts(count, config.split_ratios)
         splits = [splits[i] for i in rng.permutation(count)]
         for k, split in enumerate(splits):
             seed = config.seed * 1_000_000 + k
@@ -97,7 +95,7 @@ def plan_tasks(config: SimDatasetConfig) -> list[SampleTask]:
     folders = partnet.find_objects(list(config.partnet_dirs))
     categories = {folder: partnet.category_of(folder) for folder in folders}
     trainable = [folder for folder in folders if categories[folder] not in config.held_out]
-    object_splits = _split_counts(len(trainable), config.split_ratios)
+    object_splits = split_counts(len(trainable), config.split_ratios)
     split_of = {
         folder: object_splits[i] for folder, i in zip(trainable, rng.permutation(len(trainable)), strict=True)
     }
