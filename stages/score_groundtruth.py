@@ -65,7 +65,7 @@ def main() -> None:
             track = PartTrack(name, {int(i): np.asarray(c) for i, c in estimate["layouts"][name].items()})
             track.poses = [None if p is None else np.asarray(p) for p in poses]
             tracks[name] = track
-        translation, rotation = pose_errors(tracks, truth, {})
+        translation, rotation = pose_errors(tracks, truth)
         motion_mm += translation.tolist()
         motion_deg += rotation.tolist()
         score = score_oksm(oksm_from_dict(estimate["oksm"]), truth)

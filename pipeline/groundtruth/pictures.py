@@ -14,12 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pipeline.io import atomic_path
-from pipeline.sim.pictures import LINK_COLOURS
-
-
-def _project(K: NDArray[np.float64], points: NDArray[np.float64]) -> NDArray[np.float64]:
-    z = np.maximum(points[:, 2], 1e-6)
-    return np.stack([K[0, 0] * points[:, 0] / z + K[0, 2], K[1, 1] * points[:, 1] / z + K[1, 2]], axis=1)
+from pipeline.sim.pictures import LINK_COLOURS, draw_axis, project
 
 
 def plot_session(
@@ -34,26 +29,10 @@ def plot_session(
     for axis, image, index in ((axes[0], images[0], 0), (axes[1], images[1], len(result["corners"]) - 1)):
         axis.imshow(image)
         for corners in result["corners"][index].values():
-            pixels = _project(K, np.asarray(corners))
+            pixels = project(K, np.asarray(corners))
             axis.plot(*np.vstack([pixels, pixels[:1]]).T, "-", color="yellow", linewidth=1)
-        scale = 0.25
         for number, joint in enumerate(joints, start=1):
-            position, direction = np.asarray(joint["position"]), np.asarray(joint["direction"])
-            line = _project(K, np.stack([position - scale * direction, position + scale * direction]))
-            colour = LINK_COLOURS[number % len(LINK_COLOURS)]
-            axis.plot(line[:, 0], line[:, 1], "-", color=colour, linewidth=2.5)
-            tip = _project(K, position[None])[0]
-            axis.text(
-                tip[0],
-                tip[1],
-                str(number),
-                color="white",
-                fontsize=9,
-                weight="bold",
-                ha="center",
-                va="center",
-                bbox={"boxstyle": "circle,pad=0.2", "fc": colour, "ec": "none"},
-            )
+            draw_axis(axis, K, joint, number, length=0.25, width=2.5)
         axis.set_title(f"camera 1, frame {index}: markers and fitted axes", fontsize=9)
         axis.set_axis_off()
     plot = axes[2]

@@ -27,17 +27,16 @@ def corner_errors_mm(frames: list[FrameMarkers], truth: dict[str, Any]) -> Array
     return np.concatenate(errors) * 1000 if errors else np.empty(0)
 
 
-def pose_errors(
-    tracks: dict[str, PartTrack], truth: dict[str, Any], parts_link: dict[str, str]
-) -> tuple[Array, Array]:
-    """Per frame and part: error of its motion since its first sighting (mm at its markers, degrees)."""
+def pose_errors(tracks: dict[str, PartTrack], truth: dict[str, Any]) -> tuple[Array, Array]:
+    """Per frame and part: error of its motion since its first sighting (mm at its markers, degrees).
+
+    Parts are named after their URDF links, as the recorder's ``rig.json`` names them."""
     translation, rotation = [], []
     for name, track in tracks.items():
-        link = parts_link.get(name, name)
         first = next((i for i, p in enumerate(track.poses) if p is not None), None)
         if first is None:
             continue
-        true_first = np.asarray(truth["frames"][first]["link_poses"][link])
+        true_first = np.asarray(truth["frames"][first]["link_poses"][name])
         centroid = np.append(np.concatenate(list(track.layout.values())).mean(axis=0), 1.0)
         first_pose = track.poses[first]
         assert first_pose is not None
@@ -45,7 +44,7 @@ def pose_errors(
         for index, pose in enumerate(track.poses):
             if pose is None:
                 continue
-            true_pose = np.asarray(truth["frames"][index]["link_poses"][link])
+            true_pose = np.asarray(truth["frames"][index]["link_poses"][name])
             estimated = pose @ np.linalg.inv(first_pose)
             actual = true_pose @ np.linalg.inv(true_first)
             translation.append(np.linalg.norm((estimated @ point)[:3] - (actual @ point)[:3]) * 1000)

@@ -146,32 +146,40 @@ class Recording:
         from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
         from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
+        factories = [Ros2Decoders(), Ros1Decoders()]
+        decoders: dict[int, Any] = {}  # schema id -> decode function
         try:
             with self.path.open("rb") as stream:
-                reader = NonSeekingReader(stream, decoder_factories=[Ros2Decoders(), Ros1Decoders()])
                 wanted = list(topics) if topics else None
-                for schema, channel, message in reader.iter_messages(topics=wanted):
+                for schema, channel, message in NonSeekingReader(stream).iter_messages(topics=wanted):
                     if channel.message_encoding not in ("cdr", "ros1") or schema is None:
                         continue  # non-ROS channels are listed by inventory(), not decoded
-                    decoder = self._decoder(reader, schema, channel)
+                    if schema.id not in decoders:
+                        found = (f.decoder_for(channel.message_encoding, schema) for f in factories)
+                        decoder = next((d for d in found if d is not None), None)
+                        if decoder is None:
+                            raise ValueError(f"no decoder for schema {schema.name!r} ({schema.encoding})")
+                        decoders[schema.id] = decoder
                     yield Message(
-                        channel.topic, _ros2_name(schema.name), message.log_time, decoder(message.data)
+                        channel.topic,
+                        _ros2_name(schema.name),
+                        message.log_time,
+                        decoders[schema.id](message.data),
                     )
         except Exception as error:  # truncated or corrupt MCAP
             raise RecordingError(self.path, _reason(error)) from error
 
-    @staticmethod
-    def _decoder(reader: Any, schema: Any, channel: Any) -> Any:
-        cache = reader.__dict__.setdefault("_oksm_decoders", {})
-        if schema.id not in cache:
-            for factory in reader._decoder_factories:
-                decoder = factory.decoder_for(channel.message_encoding, schema)
-                if decoder is not None:
-                    cache[schema.id] = decoder
-                    break
-            else:
-                raise ValueError(f"no decoder for schema {schema.name!r} ({schema.encoding})")
-        return cache[schema.id]
+    def topic_types(self) -> dict[str, str]:
+        """Topic -> message type, from the recording's connection records (no pass over messages
+        where the format indexes them; plain MCAP of another profile needs one)."""
+        if self._use_mcap:
+            return {topic: kind for topic, (kind, _) in self.inventory().topics.items()}
+        store = Stores.ROS1_NOETIC if self.kind == "ros1" else Stores.ROS2_HUMBLE
+        try:
+            with AnyReader(self._paths, default_typestore=get_typestore(store)) as reader:
+                return {c.topic: _ros2_name(c.msgtype) for c in reader.connections}
+        except Exception as error:  # rosbags raises many kinds for broken bags
+            raise RecordingError(self.path, _reason(error)) from error
 
     def inventory(self) -> Inventory:
         """Message counts per topic (reads the whole recording, decoding nothing)."""

@@ -82,9 +82,9 @@ def _namespace(topic: str) -> str:
 
 def find_cameras(recording: Recording) -> tuple[CameraTopics, CameraTopics]:
     """The two cameras' topics, by message type and namespace."""
-    topics = recording.inventory().topics
-    images = [t for t, (kind, count) in topics.items() if kind == IMAGE and count]
-    infos = [t for t, (kind, count) in topics.items() if kind == CAMERA_INFO and count]
+    topics = recording.topic_types()  # connection records: no extra pass over the images
+    images = [topic for topic, kind in topics.items() if kind == IMAGE]
+    infos = [topic for topic, kind in topics.items() if kind == CAMERA_INFO]
     depth_topics, seen = set(), set()
     for message in recording.messages(set(images)):  # one message of each Image topic tells its kind
         if message.topic not in seen and is_depth(message.data):

@@ -17,9 +17,35 @@ from pipeline.io import atomic_path
 LINK_COLOURS = ("#9e9e9e", "#d62728", "#1f77b4", "#2ca02c", "#9467bd")
 
 
-def _project(K: np.ndarray, points: np.ndarray) -> np.ndarray:
+def project(K: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Pixel coordinates (N, 2) of camera-frame points (N, 3) through pinhole ``K``."""
     z = np.maximum(points[:, 2], 1e-6)
     return np.stack([K[0, 0] * points[:, 0] / z + K[0, 2], K[1, 1] * points[:, 1] / z + K[1, 2]], axis=1)
+
+
+def draw_axis(
+    axis: Any, K: np.ndarray, joint: dict[str, Any], number: int, length: float, width: float = 2
+) -> None:
+    """Draw joint ``number``'s axis, ``length`` m either side of its position, numbered, on image axes."""
+    position, direction = np.asarray(joint["position"]), np.asarray(joint["direction"])
+    ends = np.stack([position - length * direction, position + length * direction])
+    if (ends[:, 2] <= 0.05).any():
+        return  # reaches behind the camera
+    line = project(K, ends)
+    colour = LINK_COLOURS[number % len(LINK_COLOURS)]
+    axis.plot(line[:, 0], line[:, 1], "-", color=colour, linewidth=width)
+    tip = project(K, position[None])[0]
+    axis.text(
+        tip[0],
+        tip[1],
+        str(number),
+        color="white",
+        fontsize=9,
+        weight="bold",
+        ha="center",
+        va="center",
+        bbox={"boxstyle": "circle,pad=0.2", "fc": colour, "ec": "none"},
+    )
 
 
 def plot_sample(row: dict[str, Any], path: str | Path, frames: int = 4) -> None:
@@ -32,30 +58,13 @@ def plot_sample(row: dict[str, Any], path: str | Path, frames: int = 4) -> None:
     shown = np.linspace(0, len(points) - 1, frames).round().astype(int)
     figure, axes = plt.subplots(1, frames, figsize=(3.2 * frames, 3.2 * height / width + 0.6), squeeze=False)
     for axis, f in zip(axes[0], shown, strict=True):
-        pixels = _project(K, points[f])
+        pixels = project(K, points[f])
         colours = [LINK_COLOURS[int(k) % len(LINK_COLOURS)] if k >= 0 else "k" for k in labels[f]]
         axis.scatter(pixels[:, 0], pixels[:, 1], s=2, c=colours, linewidths=0)
+        length = 0.25 * float(np.ptp(points[0], axis=0).max())
         for number, joint in enumerate(joints, start=1):
-            position, direction = np.asarray(joint["position"]), np.asarray(joint["direction"])
-            length = 0.25 * float(np.ptp(points[0], axis=0).max())
-            ends = np.stack([position - length * direction, position + length * direction])
-            if (ends[:, 2] <= 0.05).any():
-                continue
-            line = _project(K, ends)
+            draw_axis(axis, K, joint, number, length)
             colour = LINK_COLOURS[number % len(LINK_COLOURS)]
-            axis.plot(line[:, 0], line[:, 1], "-", color=colour, linewidth=2)
-            tip = _project(K, position[None])[0]
-            axis.text(
-                tip[0],
-                tip[1],
-                str(number),
-                color="white",
-                fontsize=9,
-                weight="bold",
-                ha="center",
-                va="center",
-                bbox={"boxstyle": "circle,pad=0.2", "fc": colour, "ec": "none"},
-            )
             state = joint["states"][f]
             unit = "°" if joint["type"] == "revolute" else " cm"
             value = np.degrees(state) if joint["type"] == "revolute" else 100 * state

@@ -110,9 +110,8 @@ def render_sample(
     obj = build_object(task, workdir, settings.max_joints)
     demo = demonstration.plan(obj, settings.frames, _rng(task, 1), settings.min_opening)
     center, radius = obj.bounds()
-    link_labels = np.array(
-        [obj.articulation.moved_by(obj.order)[n] for n in obj.articulation.links], np.int16
-    )
+    moved_by = obj.articulation.moved_by(obj.order)
+    link_labels = np.array([moved_by[name] for name in obj.articulation.links], np.int16)
     hands = []
     for f in range(demo.frames):
         operation = obj.operations[demo.held[f]]
