@@ -44,7 +44,7 @@ def main() -> None:
     for session in find_sessions(list(params["folders"])):
         provenance = Provenance.collect(params=params)
         try:
-            result = ingest_session(session, config, output, provenance)
+            result = ingest_session(session, config, output, provenance, str(params["compression"]))
         except RecordingError as error:
             log.error("refused %s: %s", session.name, error)
             report[session.name] = {"error": str(error)}

@@ -9,6 +9,7 @@ from pipeline.geometry.lines import (
 from pipeline.geometry.transforms import (
     invert,
     make_transform,
+    rigid_fit,
     rotation_about_axis,
     transform_points,
 )
@@ -19,6 +20,7 @@ __all__ = [
     "make_transform",
     "nearest_point_on_line",
     "point_line_distance",
+    "rigid_fit",
     "rotation_about_axis",
     "transform_points",
     "unit",

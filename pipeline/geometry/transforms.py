@@ -48,3 +48,12 @@ def rotation_about_axis(direction: ArrayLike, point: ArrayLike, angles: ArrayLik
     R = Rotation.from_rotvec(q[:, None] * d[None, :]).as_matrix()
     p = np.asarray(point, dtype=np.float64)
     return make_transform(R, p - R @ p)
+
+
+def rigid_fit(source: ArrayLike, target: ArrayLike) -> tuple[Array, Array]:
+    """target_from_source (4x4) minimising squared distances (Kabsch, scipy), and each point's residual."""
+    src, dst = np.asarray(source, np.float64), np.asarray(target, np.float64)
+    cs, ct = src.mean(axis=0), dst.mean(axis=0)
+    rotation, _ = Rotation.align_vectors(dst - ct, src - cs)
+    transform = make_transform(rotation, ct - rotation.apply(cs))
+    return transform, np.linalg.norm(transform_points(transform, src) - dst, axis=1)

@@ -13,9 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
 
 from pipeline.fitting import FitConfig, fit_pose_track
-from pipeline.geometry import invert, nearest_point_on_line, transform_points
+from pipeline.geometry import invert, make_transform, nearest_point_on_line, transform_points
 from pipeline.groundtruth.links import PartTrack
 from pipeline.oksm import OKSM, Joint
 
@@ -43,6 +44,22 @@ def _fill(states: Array, valid: NDArray[np.bool_]) -> Array:
     return np.interp(frames, frames[valid], states[valid])
 
 
+#: Largest spread (metres, degrees) of the base's poses for the cameras to count as static.
+STATIC_SPREAD = (0.01, 2.0)
+
+
+def _static(poses: list[Array | None]) -> list[Array | None]:
+    """Every frame gets the mean of the known poses, unless they spread too far (moving cameras)."""
+    known = np.stack([p for p in poses if p is not None])
+    rotations = Rotation.from_matrix(known[:, :3, :3])
+    mean = make_transform(rotations.mean(), np.median(known[:, :3, 3], axis=0))
+    turn = np.degrees((rotations * rotations.mean().inv()).magnitude()).max()
+    shift = np.linalg.norm(known[:, :3, 3] - mean[:3, 3], axis=1).max()
+    if shift > STATIC_SPREAD[0] or turn > STATIC_SPREAD[1]:
+        return poses
+    return [mean] * len(poses)
+
+
 def ground_truth_oksm(
     tracks: dict[str, PartTrack],
     base: str,
@@ -51,12 +68,21 @@ def ground_truth_oksm(
     config: FitConfig | None = None,
     onset_share: float = 0.1,
     min_observed: int = 8,
+    static_cameras: bool = True,
 ) -> tuple[OKSM, list[PartFit]]:
-    """The OKSM of a recording in camera 1's frame at frame 0, joints in manipulation order."""
+    """The OKSM of a recording in camera 1's frame at frame 0, joints in manipulation order.
+
+    With ``static_cameras`` (a rig on tripods, as the recorder's), the base has one pose: the
+    mean of its per-frame poses, so that markers entering and leaving the view do not jitter
+    every part's motion, and frames where the hand hides the base still count. Should the
+    base's poses spread beyond ``STATIC_SPREAD``, the cameras moved and the per-frame poses
+    are kept."""
     config = config or FitConfig(sigma_position=0.003, sigma_rotation=math.radians(1.5))
     if base not in tracks:
         raise ValueError(f"no marker of the base part {base!r} was ever seen")
     base_poses = tracks[base].poses
+    if static_cameras:
+        base_poses = _static(base_poses)
     frames = len(base_poses)
     first_base = next((i for i, p in enumerate(base_poses) if p is not None), None)
     if first_base is None:

@@ -15,20 +15,11 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
 
-from pipeline.geometry import invert, make_transform, transform_points
-from pipeline.groundtruth.triangulate import FrameMarkers, StereoCameras
+from pipeline.geometry import invert, make_transform, rigid_fit, transform_points
+from pipeline.groundtruth.triangulate import FrameMarkers, StereoCameras, fit_points
 
 Array = NDArray[np.float64]
-
-
-def rigid_fit(source: Array, target: Array) -> tuple[Array, Array]:
-    """target_from_source (4x4) minimising squared distances, and each point's residual."""
-    cs, ct = source.mean(axis=0), target.mean(axis=0)
-    rotation, _ = Rotation.align_vectors(target - ct, source - cs)
-    transform = make_transform(rotation, ct - rotation.apply(cs))
-    return transform, np.linalg.norm(transform_points(transform, source) - target, axis=1)
 
 
 @dataclass
@@ -132,7 +123,8 @@ def _pose(
             pose, residual = rigid_fit(source, target)
             worst = residual.reshape(len(ids), 4).max(axis=1)
             if worst.max() <= outlier_m or len(ids) == 1:
-                return pose, "stereo"
+                seen_by = [np.concatenate([view[i] for i in ids]) for view in frame.pixels]
+                return fit_points(source, (seen_by[0], seen_by[1]), cameras, pose), "stereo"
             ids = [i for i, w in zip(ids, worst, strict=True) if w <= outlier_m] or [
                 ids[int(np.argmin(worst))]
             ]

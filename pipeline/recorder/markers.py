@@ -1,14 +1,19 @@
-"""Where ArUco markers go: flat on the box faces of each link that both cameras see.
+"""Where ArUco markers go: flat on the box faces of each link that both cameras see, and on tabs.
 
 Markers are placed on a grid over every box face whose outward normal faces both cameras
-throughout the demonstration, away from handles, the best-seen spots first. Each marker
-keeps its corners in its link's frame, in OpenCV order (top-left, top-right, bottom-right,
-bottom-left seen from outside, "up" as close to the world's up as the face allows).
+throughout the demonstration, away from handles, the best-seen spots first. A moving panel
+(a door, a lid) may also carry *tabs*: a card standing off one of its edges, in the plane of
+that edge's face, as one tapes a card to a lid. A lid's top turns away from cameras in front
+of it after a few tens of degrees and its inside only faces them far later; a tab on its
+front edge stays in view in between, and ties the two sets of markers into one layout. Each
+marker keeps its corners in its link's frame, in OpenCV order (top-left, top-right,
+bottom-right, bottom-left seen from outside, "up" as close to the world's up as the face
+allows).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import open3d as o3d
@@ -18,6 +23,8 @@ from pipeline.geometry import transform_points, unit
 from pipeline.sim.objects import SimObject
 
 Array = NDArray[np.float64]
+#: Distance (m) from a handle within which the demonstrator's hand would hide a tab.
+HAND_CLEARANCE = 0.05
 
 #: Face normals of a box in its own frame.
 _FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
@@ -37,6 +44,8 @@ class Marker:
     """(4, 3) corners of the black square in the link frame, OpenCV order."""
     normal: Array
     """Outward normal in the link frame."""
+    tab: bool = False
+    """True for a card standing off a panel's edge (both sides can be seen; its back is blank)."""
 
 
 def _face_spots(size: Array, origin: Array, face: Array, marker: float) -> list[tuple[Array, Array]]:
@@ -56,6 +65,31 @@ def _face_spots(size: Array, origin: Array, face: Array, marker: float) -> list[
     return spots
 
 
+def _tab_spots(size: Array, origin: Array, marker: float, outward: float) -> list[tuple[Array, Array]]:
+    """(centre, normal) of the tabs of a thin box (a panel): cards off each edge (its middle and
+    a third of the way to either end), standing out on the panel's ``outward`` side (+1 or -1
+    along its thin axis: away from the object, where a card hides nothing), in the plane of the
+    edge's face; none for a box that is no panel. Link frame."""
+    thin = int(np.argmin(size))
+    edges = [i for i in range(3) if i != thin]
+    if size[thin] > 0.3 * min(size[i] for i in edges):
+        return []
+    stand_off = size[thin] / 2 + 0.005 + marker * (0.5 + 0.25)  # the card's half height with its margin
+    spots = []
+    for axis in edges:
+        along = next(i for i in edges if i != axis)
+        shifts = [0.0] + ([-size[along] / 3, size[along] / 3] if size[along] > 4 * marker else [])
+        for sign in (1.0, -1.0):
+            normal = np.zeros(3)
+            normal[axis] = sign
+            for shift in shifts:
+                local = normal * (size[axis] / 2 + 0.001)
+                local[thin] = outward * stand_off
+                local[along] = shift
+                spots.append((transform_points(origin, local), origin[:3, :3] @ normal))
+    return spots
+
+
 def place_markers(
     obj: SimObject,
     cameras: tuple[Array, Array],
@@ -63,12 +97,15 @@ def place_markers(
     size: float,
     per_link: int = 6,
     min_facing: float = 0.45,
+    tabs: bool = True,
 ) -> list[Marker]:
     """Markers of side ``size`` on the base and on every operated link (ids from 0, base first).
 
     A spot qualifies in a configuration when its face turns at least ``min_facing`` (cosine)
     toward both cameras. Spots are taken greedily: the one that adds the most configurations
-    still covered by fewer than two markers, then the best-facing, spread over the link.
+    still covered by fewer than two markers, then the best-facing, spread over the link. With
+    ``tabs``, moving panels offer tab spots too (see the module's docstring); a tab is chosen
+    only where it adds coverage or faces the cameras better than the faces do.
     """
     articulation = obj.articulation
     labels = articulation.moved_by(obj.order)
@@ -78,67 +115,102 @@ def place_markers(
     for label in range(len(obj.order) + 1):
         candidates = []
         for link in (name for name, k in labels.items() if k == label):
-            visuals = articulation.urdf.link_map[link].visuals
-            handles = [
-                (v.origin[:3, 3], np.asarray(v.geometry.box.size) / 2)
-                for v in visuals
-                if v.geometry.box is not None and "handle" in (v.name or "")
-            ]
-            for visual in visuals:
-                if visual.geometry.box is None or "handle" in (visual.name or ""):
-                    continue
-                box = np.asarray(visual.geometry.box.size, float)
-                origin = visual.origin if visual.origin is not None else np.eye(4)
-                for face in _FACES:
-                    dims = [box[i] for i in range(3) if face[i] == 0]
-                    side = min(size, min(dims) / (1.5 * 1.05))  # a smaller card where the face is small
-                    if side < 0.6 * size:
-                        continue
-                    for center, normal in _face_spots(box, origin, face, side):
-                        if any(np.all(np.abs(center - h) < 0.75 * side + half) for h, half in handles):
-                            continue  # under a handle
-                        facing = np.array(
-                            [
-                                _seen(
-                                    scene,
-                                    transform_points(pose[link], center),
-                                    pose[link][:3, :3] @ normal,
-                                    cameras,
-                                )
-                                for pose, scene in zip(poses, scenes, strict=True)
-                            ]
+            for spot in _link_spots(obj, link, size, tabs and label > 0):
+                spot.facing = np.array(
+                    [
+                        _seen(
+                            scene,
+                            transform_points(pose[link], spot.center),
+                            pose[link][:3, :3] @ spot.normal,
+                            cameras,
                         )
-                        if (facing >= min_facing).any():
-                            candidates.append((facing, link, center, normal, side))
-        coverage = np.zeros(len(configurations))
-        chosen: list[tuple[Array, str, Array, Array, float]] = []
-        while candidates and len(chosen) < per_link:
-
-            def gain(
-                candidate: tuple[Array, str, Array, Array, float],
-                chosen: list[tuple[Array, str, Array, Array, float]] = chosen,
-                coverage: Array = coverage,
-            ) -> tuple[float, float]:
-                seen = candidate[0] >= min_facing
-                spread = min(
-                    (np.linalg.norm(candidate[2] - c[2]) for c in chosen if c[1] == candidate[1]), default=1.0
+                        for pose, scene in zip(poses, scenes, strict=True)
+                    ]
                 )
-                return float((seen & (coverage < 2)).sum()), float(candidate[0].mean()) + float(
-                    min(spread, 0.5)
-                )
-
-            best = max(candidates, key=gain)
-            candidates = [
-                c
-                for c in candidates
-                if np.linalg.norm(c[2] - best[2]) > 0.8 * (c[4] + best[4]) or c[1] != best[1]
-            ]
-            chosen.append(best)
-            coverage += best[0] >= min_facing
-        for _, link, center, normal, side in chosen:
-            corners = _corners(poses[0][link], center, normal, side)
-            markers.append(Marker(len(markers), link, label, corners, normal))
+                if (spot.facing >= min_facing).any():
+                    candidates.append(spot)
+        for spot in _choose(candidates, per_link, min_facing):
+            corners = _corners(poses[0][spot.link], spot.center, spot.normal, spot.side)
+            markers.append(Marker(len(markers), spot.link, label, corners, spot.normal, spot.tab))
     return markers
+
+
+@dataclass
+class _Spot:
+    """A place a marker could go, and how well both cameras see it in each configuration."""
+
+    link: str
+    center: Array
+    normal: Array
+    side: float
+    tab: bool
+    facing: Array = field(default_factory=lambda: np.empty(0))
+
+
+def _link_spots(obj: SimObject, link: str, size: float, tabs: bool) -> list[_Spot]:
+    """Every face spot (and, with ``tabs``, tab spot) of a link's boxes, away from its handles."""
+    visuals = obj.articulation.urdf.link_map[link].visuals
+    handles = [
+        (v.origin[:3, 3], np.asarray(v.geometry.box.size) / 2)
+        for v in visuals
+        if v.geometry.box is not None and "handle" in (v.name or "")
+    ]
+    closed = obj.articulation.link_poses(obj.closed_qpos())
+    middle, _ = obj.bounds()
+    spots = []
+    for visual in visuals:
+        if visual.geometry.box is None or "handle" in (visual.name or ""):
+            continue
+        box = np.asarray(visual.geometry.box.size, float)
+        origin = visual.origin if visual.origin is not None else np.eye(4)
+        for face in _FACES:
+            dims = [box[i] for i in range(3) if face[i] == 0]
+            side = min(size, min(dims) / (1.5 * 1.05))  # a smaller card where the face is small
+            if side < 0.6 * size:
+                continue
+            for center, normal in _face_spots(box, origin, face, side):
+                if not any(np.all(np.abs(center - h) < 0.75 * side + half) for h, half in handles):
+                    spots.append(_Spot(link, center, normal, side, tab=False))
+        if tabs:
+            thin = int(np.argmin(box))
+            world_from_box = closed[link] @ origin
+            outward = np.sign((world_from_box[:3, 3] - middle) @ world_from_box[:3, thin]) or 1.0
+            for center, normal in _tab_spots(box, origin, size, float(outward)):
+                in_plane = np.arange(3) != thin  # the hand holding a handle hides the tabs beside it
+                if not any(
+                    np.linalg.norm((center - h)[in_plane]) < size + half.max() + HAND_CLEARANCE
+                    for h, half in handles
+                ):
+                    spots.append(_Spot(link, center, normal, size, tab=True))
+    return spots
+
+
+def _choose(candidates: list[_Spot], count: int, min_facing: float) -> list[_Spot]:
+    """Greedy choice: most configurations still seen by fewer than two markers, then the best
+    facing plus spread over the link; spots too close to a chosen one drop out."""
+    coverage = np.zeros(len(candidates[0].facing)) if candidates else np.zeros(0)
+    chosen: list[_Spot] = []
+    while candidates and len(chosen) < count:
+
+        def gain(
+            spot: _Spot, chosen: list[_Spot] = chosen, coverage: Array = coverage
+        ) -> tuple[float, float]:
+            seen = spot.facing >= min_facing
+            spread = min(
+                (float(np.linalg.norm(spot.center - c.center)) for c in chosen if c.link == spot.link),
+                default=1.0,
+            )
+            return float((seen & (coverage < 2)).sum()), float(spot.facing.mean()) + min(spread, 0.5)
+
+        best = max(candidates, key=gain)
+        candidates = [
+            c
+            for c in candidates
+            if np.linalg.norm(c.center - best.center) > 0.8 * (c.side + best.side) or c.link != best.link
+        ]
+        chosen.append(best)
+        coverage += best.facing >= min_facing
+    return chosen
 
 
 def _occluders(obj: SimObject, qpos: Array) -> o3d.t.geometry.RaycastingScene:

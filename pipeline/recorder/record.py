@@ -146,11 +146,14 @@ def record_session(
     rng = np.random.default_rng([seed, 7])
     obj = procedural.generate(category, seed, tempfile.mkdtemp(prefix="oksm-record-"))  # not beside the logs
     demo, seconds = plan_recording(obj, config, rng)
-    center, radius = obj.bounds()
-    world_from_1, world_from_2 = config.rig.poses(rng, center, radius, obj.front)
+    samples = [demo.qpos[i] for i in np.linspace(0, len(demo.qpos) - 1, 7).round().astype(int)]
+    vertices = np.concatenate(
+        [mesh.vertices for q in samples for mesh in obj.articulation.world_meshes(q).values()]
+    )
+    world_from_1, world_from_2 = config.rig.poses(rng, vertices, obj.front)  # the whole motion in view
+    center = (vertices.min(axis=0) + vertices.max(axis=0)) / 2
     distance = float(np.linalg.norm(world_from_1[:3, 3] - center))
     size = config.marker_pixels * distance / config.rig.focal
-    samples = [demo.qpos[i] for i in np.linspace(0, len(demo.qpos) - 1, 7).round().astype(int)]
     markers = place_markers(obj, (world_from_1, world_from_2), samples, size, config.markers_per_link)
     scene = RecorderScene(config.rig)
     scene.load(obj, markers, config.dictionary)

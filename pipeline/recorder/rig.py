@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.geometry import invert, make_transform
+from pipeline.geometry import invert, make_transform, transform_points
 from pipeline.sim.camera import look_at
 
 Array = NDArray[np.float64]
@@ -27,7 +27,8 @@ class RigConfig:
     baseline: float = 0.3
     """Distance between the two cameras, metres."""
     distance_scale: float = 1.0
-    """Distance to the object's centre, as a multiple of the one at which it fills the image height."""
+    """Distance to the object's centre, as a multiple of the nearest one at which both cameras
+    see the whole object over its whole motion."""
     azimuth_deg: tuple[float, float] = (10.0, 30.0)
     """Range of the rig's horizontal angle from the object's front (camera 1 on the positive side)."""
     elevation_deg: tuple[float, float] = (30.0, 45.0)
@@ -55,14 +56,17 @@ class RigConfig:
         )
 
     def poses(
-        self, rng: np.random.Generator, center: Array, radius: float, front: Array
+        self, rng: np.random.Generator, points: Array, front: Array, margin: float = 0.06
     ) -> tuple[Array, Array]:
-        """world_from_camera1 and world_from_camera2 (OpenCV axes), looking at the object."""
-        fovy = 2 * math.atan(self.height / 2 / self.focal)
-        distance = self.distance_scale * radius / math.sin(fovy / 2)
+        """world_from_camera1 and world_from_camera2 (OpenCV axes), looking at the centre of
+        ``points`` (world, e.g. the object's vertices over its whole motion) from the nearest
+        distance at which both cameras see all of them, ``margin`` (share of the image) off
+        the borders, times ``distance_scale``."""
+        low, high = points.min(axis=0), points.max(axis=0)
+        center = (low + high) / 2
         azimuth = math.radians(rng.uniform(*self.azimuth_deg)) + math.atan2(front[1], front[0])
         elevation = math.radians(rng.uniform(*self.elevation_deg))
-        middle = center + distance * np.array(
+        direction = np.array(
             [
                 math.cos(elevation) * math.cos(azimuth),
                 math.cos(elevation) * math.sin(azimuth),
@@ -70,9 +74,30 @@ class RigConfig:
             ]
         )
         sideways = np.array([-math.sin(azimuth), math.cos(azimuth), 0.0])
-        first = look_at(middle + sideways * self.baseline / 2, center)
-        second = look_at(middle - sideways * self.baseline / 2, center)
-        return first, second
+
+        def rig(distance: float) -> tuple[Array, Array]:
+            middle = center + distance * direction
+            return (
+                look_at(middle + sideways * self.baseline / 2, center),
+                look_at(middle - sideways * self.baseline / 2, center),
+            )
+
+        def fits(distance: float) -> bool:
+            for world_from_camera in rig(distance):
+                camera = transform_points(invert(world_from_camera), points)
+                if (camera[:, 2] <= 0.05).any():
+                    return False
+                pixels = camera[:, :2] / camera[:, 2:] * self.focal
+                if (np.abs(pixels) > np.array([self.width, self.height]) * (0.5 - margin)).any():
+                    return False
+            return True
+
+        near, far = 0.1, float(np.linalg.norm(high - low)) + 0.3
+        while not fits(far):
+            far *= 1.5
+        for _ in range(30):  # bisection on the nearest distance that frames every point
+            near, far = (near, (near + far) / 2) if fits((near + far) / 2) else ((near + far) / 2, far)
+        return rig(far * self.distance_scale)
 
     def wrong_extrinsics(self, rng: np.random.Generator, camera2_from_camera1: Array) -> Array:
         """The extrinsics with the deliberate /tf_static error (a random offset and turn)."""

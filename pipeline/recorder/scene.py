@@ -140,8 +140,12 @@ class RecorderScene:
         active = [joint.name for joint in self.articulation.get_active_joints()]
         self.order = [obj.articulation.actuated.index(name) for name in active]
         for marker in markers:
-            shape = _quad(card_corners(marker), marker.normal, printed_marker(dictionary, marker.marker_id))
+            card = card_corners(marker)
+            shape = _quad(card, marker.normal, printed_marker(dictionary, marker.marker_id))
             self.cards.append((self._entity(shape, f"marker{marker.marker_id}"), marker.link, np.eye(4)))
+            if marker.tab:  # a tab stands free: its back is a blank card
+                back = _quad(card - marker.normal * 0.0005, -marker.normal, np.full((4, 4), 235, np.uint8))
+                self.cards.append((self._entity(back, f"tab{marker.marker_id}"), marker.link, np.eye(4)))
 
     def add_board(self, image: NDArray[np.uint8], width: float, height: float) -> Any:
         """A flat board (e.g. ChArUco), ``width`` x ``height`` metres; returns its entity (to be posed).

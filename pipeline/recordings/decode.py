@@ -74,15 +74,19 @@ def colour_image(message: Any) -> NDArray[np.uint8]:
     return np.ascontiguousarray(pixels[..., order])
 
 
-def depth_image(message: Any) -> NDArray[np.float32]:
-    """Depth in metres (height, width), 0 where invalid, from a 16UC1 (mm) or 32FC1 (m) Image."""
+def depth_millimetres(message: Any) -> NDArray[np.uint16]:
+    """Depth in millimetres (height, width) as uint16, 0 where invalid: 16UC1 as stored (a view,
+    no copy), 32FC1 metres rounded to the millimetre (0 beyond 65.535 m)."""
     encoding = str(message.encoding)
     if encoding not in DEPTH_ENCODINGS:
         raise DecodeError(f"unknown depth encoding {encoding!r} (known: {', '.join(DEPTH_ENCODINGS)})")
     dtype, scale = DEPTH_ENCODINGS[encoding]
-    depth = _pixels(message, dtype, 1)[..., 0].astype(np.float32) * np.float32(scale)
-    depth[~np.isfinite(depth)] = 0.0
-    return depth
+    pixels = _pixels(message, dtype, 1)[..., 0]
+    if dtype == np.dtype("<u2"):
+        return pixels
+    millimetres = np.nan_to_num(pixels.astype(np.float64) * (scale * 1000.0), nan=0.0, posinf=0.0, neginf=0.0)
+    millimetres[(millimetres < 0) | (millimetres > 65535)] = 0.0
+    return np.round(millimetres).astype(np.uint16)
 
 
 @dataclass(frozen=True)

@@ -15,12 +15,16 @@ from pipeline.recordings.sessions import Session
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.writer import DatasetWriter
 
+#: Parquet codec of frame tables: lz4 writes images 1.5x faster than zstd-1 for 17 % more bytes
+#: (synthetic camera images); "none" is faster still and as big as the log.
+FRAME_COMPRESSION = "lz4"
+
 
 class FrameDatasetWriter:
     """Writes a session's ``frame`` rows; its DatasetWriter opens at the first row, when the size is known."""
 
-    def __init__(self, root: Path, provenance: Provenance) -> None:
-        self.root, self.provenance = root, provenance
+    def __init__(self, root: Path, provenance: Provenance, compression: str = FRAME_COMPRESSION) -> None:
+        self.root, self.provenance, self.compression = root, provenance, compression
         self.writer: DatasetWriter | None = None
 
     def write(self, split: str, row: dict[str, Any]) -> None:
@@ -32,7 +36,8 @@ class FrameDatasetWriter:
                 {"height": height, "width": width},
                 self.provenance,
                 row_group_rows=8,
-                compression_level=1,  # images: zstd 1 is nearly as small and twice as fast
+                compression=self.compression,
+                compression_level=1 if self.compression == "zstd" else None,
             )
             self.writer.__enter__()
         self.writer.write_rows(split, [row])
@@ -48,10 +53,14 @@ def _writer(dataset: FrameDatasetWriter, split: str) -> Callable[[dict[str, Any]
 
 
 def ingest_session(
-    session: Session, config: IngestConfig, root: Path, provenance: Provenance
+    session: Session,
+    config: IngestConfig,
+    root: Path,
+    provenance: Provenance,
+    compression: str = FRAME_COMPRESSION,
 ) -> dict[str, Any]:
     """Ingest ``session`` into ``root/<session name>``; returns its report (raises RecordingError)."""
-    dataset = FrameDatasetWriter(root / session.name, provenance)
+    dataset = FrameDatasetWriter(root / session.name, provenance, compression)
     reports = {}
     start = time.perf_counter()
     size = 0

@@ -22,7 +22,7 @@ from pipeline.recordings.decode import (
     CameraModel,
     camera_model,
     colour_image,
-    depth_image,
+    depth_millimetres,
     is_depth,
     stamp_ns,
 )
@@ -190,7 +190,7 @@ def ingest_recording(
             pairs = (
                 per_camera[camera].push_a(stamp, colour_image(message.data))
                 if role == "image"
-                else per_camera[camera].push_b(stamp, depth_image(message.data))
+                else per_camera[camera].push_b(stamp, depth_millimetres(message.data))
             )
         except ValueError as error:
             raise RecordingError(recording.path, f"{message.topic}: {error}") from error

@@ -1,5 +1,8 @@
 """Writing Parquet shards: zstd, row groups sized for streaming, rolled at a target size.
 
+Row groups are encoded and written behind the caller (one in flight, so memory stays bounded):
+Parquet's encoding and compression drop the GIL, so producing the next rows overlaps them.
+
 Every shard is written under a temporary name and renamed when complete, so a crash never
 leaves a file that reads as a valid shard. A dataset is written into a staging folder beside
 its destination and swapped in only when every split is closed: a failed run leaves the
@@ -13,7 +16,8 @@ import logging
 import shutil
 from collections import Counter
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
+from functools import partial
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -29,7 +33,7 @@ from pipeline.shards.table import rows_to_table
 
 log = logging.getLogger(__name__)
 
-#: Compression of every shard; the benchmark compares against bare pyarrow with the same.
+#: Default compression of shards; the benchmark compares against bare pyarrow with the same.
 COMPRESSION = "zstd"
 #: Scalar columns whose min/max statistics are written, so that filters can skip row groups.
 INDEXED_COLUMNS = ("sample_id", "object_id", "category", "split", "recording_id", "frame_index")
@@ -47,7 +51,8 @@ class ShardWriter:
         *,
         target_shard_bytes: int = 256 << 20,
         row_group_rows: int = 64,
-        compression_level: int = 3,
+        compression: str = COMPRESSION,
+        compression_level: int | None = 3,
     ) -> None:
         self.root = Path(root)
         self.split = split
@@ -56,9 +61,10 @@ class ShardWriter:
         )
         self.target_shard_bytes = target_shard_bytes
         self.row_group_rows = row_group_rows
-        self.compression_level = compression_level
+        self.compression, self.compression_level = compression, compression_level
         self.shards: list[Path] = []
         self.rows = 0
+        self._queued = 0  # rows handed to the write thread (``rows`` counts those written)
         self.per_category: Counter[str] = Counter()
         self.stats = ColumnStats(schema)
         self._buffer: list[pa.Table] = []
@@ -66,11 +72,13 @@ class ShardWriter:
         self._writer: pq.ParquetWriter | None = None
         self._temporary: Path | None = None
         self._stats_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="shard-stats")
+        self._write_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="shard-write")
+        self._in_flight: Future[None] | None = None
 
     def write_rows(self, rows: Sequence[Mapping[str, Any]]) -> None:
         """Append rows given as dicts (NumPy arrays for the fixed-size fields)."""
         if rows:
-            self.write_table(rows_to_table(rows, self.schema, first_row=self.rows + self._buffered))
+            self.write_table(rows_to_table(rows, self.schema, first_row=self._queued + self._buffered))
 
     def write_table(self, table: pa.Table) -> None:
         """Append an Arrow table that has this writer's schema."""
@@ -86,12 +94,23 @@ class ShardWriter:
         table = pa.concat_tables(self._buffer)  # zero-copy: slices share the buffers
         group, rest = table.slice(0, rows), table.slice(rows)
         self._buffer, self._buffered = ([rest] if rest.num_rows else []), rest.num_rows
+        self._wait()
+        self._queued += group.num_rows
+        self._in_flight = self._write_pool.submit(self._write_group, group)
+
+    def _wait(self) -> None:
+        """Finish the row group in flight (raising what writing it raised)."""
+        if self._in_flight is not None:
+            in_flight, self._in_flight = self._in_flight, None
+            in_flight.result()
+
+    def _write_group(self, group: pa.Table) -> None:
         if self._writer is None:
             self._open()
         assert self._writer is not None and self._temporary is not None
         # Statistics of this row group in a thread while Parquet encodes it (both drop the GIL).
         pending = self._stats_pool.submit(self.stats.add, group)
-        self._writer.write_table(group, row_group_size=rows)
+        self._writer.write_table(group, row_group_size=group.num_rows)
         pending.result()
         self.rows += group.num_rows
         if "category" in group.column_names:
@@ -107,8 +126,8 @@ class ShardWriter:
         self._writer = pq.ParquetWriter(
             self._temporary,
             self.schema,
-            compression=COMPRESSION,
-            compression_level=self.compression_level,
+            compression=self.compression,
+            compression_level=self.compression_level if self.compression != "none" else None,
             write_statistics=indexed or False,
             # Dictionaries only where values repeat (strings); on arrays they cost time for nothing.
             use_dictionary=[f.name for f in self.schema if pa.types.is_string(f.type)] or False,
@@ -127,19 +146,28 @@ class ShardWriter:
         """Write what is buffered and finish the last shard; returns every shard written."""
         if self._buffered:
             self._flush(self._buffered)
+        self._wait()
         if self._writer is not None:
             self._finish_shard()
-        self._stats_pool.shutdown()
+        self._shutdown()
         return self.shards
+
+    def _shutdown(self) -> None:
+        self._write_pool.shutdown()
+        self._stats_pool.shutdown()
 
     def abort(self) -> None:
         """Drop the shard in progress (its temporary file); finished shards stay."""
+        try:
+            self._wait()
+        except Exception:
+            log.debug("row group in flight failed while aborting", exc_info=True)
         if self._writer is not None:
             self._writer.close()
         if self._temporary is not None:
             self._temporary.unlink(missing_ok=True)
         self._writer, self._temporary, self._buffer, self._buffered = None, None, [], 0
-        self._stats_pool.shutdown()
+        self._shutdown()
 
     def info(self) -> SplitInfo:
         """Counts and files of what was written."""
@@ -167,7 +195,8 @@ class DatasetWriter:
         *,
         target_shard_bytes: int = 256 << 20,
         row_group_rows: int = 64,
-        compression_level: int = 3,
+        compression: str = COMPRESSION,
+        compression_level: int | None = 3,
     ) -> None:
         self.root = Path(root)
         self.table_schema = load_schema(table)
@@ -175,11 +204,13 @@ class DatasetWriter:
         self.dimensions = dict(dimensions)
         self.provenance = provenance
         self.staging = self.root.with_name(f".{self.root.name}.staging")
-        self.options = {
-            "target_shard_bytes": target_shard_bytes,
-            "row_group_rows": row_group_rows,
-            "compression_level": compression_level,
-        }
+        self._new_split = partial(
+            ShardWriter,
+            target_shard_bytes=target_shard_bytes,
+            row_group_rows=row_group_rows,
+            compression=compression,
+            compression_level=compression_level,
+        )
         self.splits: dict[str, ShardWriter] = {}
 
     def __enter__(self) -> DatasetWriter:
@@ -190,7 +221,7 @@ class DatasetWriter:
     def split(self, name: str) -> ShardWriter:
         """The writer of split ``name`` (created on first use)."""
         if name not in self.splits:
-            self.splits[name] = ShardWriter(self.staging, name, self.schema, self.provenance, **self.options)
+            self.splits[name] = self._new_split(self.staging, name, self.schema, self.provenance)
         return self.splits[name]
 
     def write_rows(self, split: str, rows: Sequence[Mapping[str, Any]]) -> None:

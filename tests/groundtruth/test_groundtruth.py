@@ -55,8 +55,8 @@ def test_calibration_recovers_the_extrinsics_that_tf_static_gets_wrong(microwave
 def test_triangulated_corners_are_accurate(microwave: Any) -> None:
     _, truth, frames = microwave
     errors = corner_errors_mm(frames, truth)
-    assert len(errors) > 500
-    assert np.median(errors) < 4.0, np.median(errors)
+    assert len(errors) > 400
+    assert np.median(errors) < 2.0, np.median(errors)
 
 
 def test_the_door_is_found_with_its_axis_and_states(microwave: Any) -> None:
@@ -64,8 +64,19 @@ def test_the_door_is_found_with_its_axis_and_states(microwave: Any) -> None:
     score = score_oksm(oksm_from_dict(result["oksm"]), truth)
     assert score["dof_right"] and score["order_right"]
     (joint,) = score["joints"]
-    assert joint["type_right"] and joint["direction_deg"] < 3.0 and joint["position_mm"] < 10.0
-    assert joint["state_error"] < 2.0  # degrees
+    assert joint["type_right"] and joint["direction_deg"] < 1.0 and joint["position_mm"] < 5.0
+    assert joint["state_error"] < 1.0  # degrees
+
+
+def test_a_lid_is_tracked_through_its_whole_opening(tmp_path: Path) -> None:
+    """A lid's top turns away from the rig after a few tens of degrees and its inside faces it
+    only far later; tabs on its front edge keep it in view in between."""
+    result, truth, _ = _session(tmp_path, "box", 1, "ros2_mcap")
+    lid = result["tracks"]["lid"]
+    assert sum(pose is not None for pose in lid) >= 0.9 * len(lid)
+    (joint,) = score_oksm(oksm_from_dict(result["oksm"]), truth)["joints"]
+    assert joint["type_right"] and joint["direction_deg"] < 1.0 and joint["position_mm"] < 5.0
+    assert joint["state_error"] < 1.0  # degrees
 
 
 def test_the_order_of_a_two_joint_demonstration(tmp_path: Path) -> None:

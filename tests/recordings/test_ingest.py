@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pipeline.geometry import make_transform
-from pipeline.recordings.decode import DecodeError, colour_image, depth_image
+from pipeline.recordings.decode import DecodeError, colour_image, depth_millimetres
 from pipeline.recordings.formats import Recording, RecordingError
 from pipeline.recordings.ingest import IngestConfig, ingest_recording
 from pipeline.recordings.pairing import NearestPairer
@@ -65,9 +65,8 @@ def test_the_four_formats_give_the_same_frames(tmp_path: Path) -> None:
                 assert np.array_equal(np.asarray(row[key]), np.asarray(expected[key])), (fmt, key)
     first = reference[0]
     assert np.allclose(np.asarray(first["camera2_from_camera1"])[:3, 3], [-0.3, 0, 0])  # from /tf_static
-    assert (
-        np.asarray(first["depth"]).dtype == np.float32 and np.asarray(first["depth"]).max() < 3.0
-    )  # mm -> m
+    depth = np.asarray(first["depth"])
+    assert depth.dtype == np.uint16 and 300 < depth.max() < 3000  # millimetres, as recorded
 
 
 def test_pairing_under_jitter_and_a_dropped_frame(tmp_path: Path) -> None:
@@ -118,8 +117,10 @@ def test_image_encodings_decode_and_unknown_ones_are_refused() -> None:
     assert colour_image(bgr)[0, 0].tolist() == [3, 2, 1]
     mono = _Image("mono8", bytes([7, 8, 9, 10]))
     assert colour_image(mono)[1, 1].tolist() == [10, 10, 10]
-    depth = _Image("32FC1", np.array([1.5, np.nan, 0.0, 2.0], np.float32).tobytes())
-    assert depth_image(depth).tolist() == [[1.5, 0.0], [0.0, 2.0]]
+    depth = _Image("32FC1", np.array([1.5, np.nan, 0.0, 70.0], np.float32).tobytes())
+    assert depth_millimetres(depth).tolist() == [[1500, 0], [0, 0]]  # NaN and beyond 65.535 m: invalid
+    millimetres = _Image("16UC1", np.array([1500, 0, 7, 65535], "<u2").tobytes())
+    assert depth_millimetres(millimetres).tolist() == [[1500, 0], [7, 65535]]
     with pytest.raises(DecodeError, match="yuv422"):
         colour_image(_Image("yuv422", bytes(8)))
     with pytest.raises(DecodeError, match="bytes"):
