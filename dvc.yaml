@@ -106,7 +106,69 @@ stages:
     outs:
       - ${shard_real.output}
 
+  train_sim:
+    foreach: ${train.models}
+    do:
+      cmd: python stages/train_sim.py --model ${item}
+      deps:
+        - stages/train_sim.py
+        - pipeline/models
+        - ${train.data}
+      params:
+        - train
+        - render_sim.frames
+      outs:
+        - ${train.output}/${item}
+        - ${train.live}/${item}:
+            cache: false
+
+  finetune:
+    cmd: python stages/finetune.py
+    deps:
+      - stages/finetune.py
+      - pipeline/models
+      - ${finetune.init}
+      - ${finetune.data}
+    params:
+      - finetune
+      - render_sim.frames
+    outs:
+      - ${finetune.output}
+      - ${finetune.live}:
+          cache: false
+
+  evaluate:
+    cmd: python stages/evaluate.py
+    deps:
+      - stages/evaluate.py
+      - pipeline/models
+      - pipeline/evaluation
+      - ${train.output}/pokenet
+      - ${train.output}/gru
+      - ${train.output}/screwnet
+      - ${finetune.output}
+      - ${evaluate.sim}
+      - ${evaluate.real}
+    params:
+      - evaluate
+    outs:
+      - ${evaluate.plots}
+      - ${evaluate.table}:
+          cache: false
+    metrics:
+      - ${evaluate.metrics}:
+          cache: false
+
 plots:
   - plots/fit_tracks/tracks.png
   - plots/sim/
   - plots/groundtruth/
+  - plots/evaluate/
+  - dvclive/train/pokenet/plots/metrics:
+      x: step
+  - dvclive/train/gru/plots/metrics:
+      x: step
+  - dvclive/train/screwnet/plots/metrics:
+      x: step
+  - dvclive/finetune/plots/metrics:
+      x: step

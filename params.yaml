@@ -16,16 +16,17 @@ render_sim:
   # Simulated demonstrations: procedural objects of the seven categories plus every
   # PartNet-Mobility object found under partnet_dirs, rendered to 12-frame point clouds.
   per_category:                # procedural samples (= objects) per category
-    microwave: 24
-    laptop: 24
-    washing_machine: 24
-    fridge: 24
-    drawer: 24
-    box: 24
+    microwave: 60
+    laptop: 60
+    washing_machine: 60
+    fridge: 60
+    drawer: 60
+    box: 60
     furniture: 24
   partnet_dirs:                # folders searched for mobility.urdf; missing ones are skipped
     - ../shared/realdata/partnet_mobility
   partnet_samples_per_object: 4
+  partnet_split: test          # every PartNet object goes to test (never trained on); null: per object
   split_ratios: {train: 0.8, val: 0.1, test: 0.1}  # procedural: per category; PartNet: per object
   held_out: [furniture]        # categories kept out of training (test only)
   frames: 12                   # frames per demonstration (joints open one after another)
@@ -52,7 +53,7 @@ record:
   # The recorder: SAPIEN demonstrations of procedural objects carrying ArUco markers, seen
   # by two RGB-D cameras, plus a ChArUco calibration sequence, written as real rigs write.
   categories: [microwave, box, drawer]
-  per_category: 1              # sessions per category
+  per_category: 2              # sessions per category
   formats: [ros1, ros2_sqlite3, ros2_mcap, mcap]  # cycled over the sessions
   width: 640
   height: 480
@@ -94,3 +95,63 @@ shard_real:
   split_ratios: {train: 0.6, val: 0.2, test: 0.2}  # over sessions
   seed: 0
   output: data/shards/real
+
+train:
+  # Pokenet and its baselines on the simulated shards (one DVC stage per model).
+  models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
+  data: data/shards/sim        # train split to learn, val split to pick the best epoch
+  epochs: 12
+  batch_size: 16
+  points: 256                  # points per frame the model sees (a random subset of the shards' 1024)
+  learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay
+  weight_decay: 0.0001
+  warmup_share: 0.05           # share of the steps spent warming up
+  clip_norm: 1.0               # gradient clipping (global norm)
+  seed: 0                      # weights, shuffle and augmentations
+  loss:                        # λ of each term (the paper's six, plus the type term)
+    direction: 1.0
+    position: 1.0
+    order: 1.0
+    dof: 1.0
+    state: 1.0
+    unit: 1.0
+    type: 1.0
+  augment:
+    jitter: 0.005              # point noise, share of the object's radius
+    dropout: 0.1               # largest share of points per frame replaced by copies of others
+    rotate_deg: 20.0           # largest turn about the camera's vertical axis (labels turned too)
+  output: models/sim           # models/sim/<model>/{model.pt, card.json, card.md}
+  live: dvclive/train          # dvclive/train/<model>: curves for dvc plots
+
+finetune:
+  # Pokenet from the simulated shards, fine-tuned on the recordings' shards.
+  init: models/sim/pokenet/model.pt
+  data: data/shards/real
+  epochs: 20
+  batch_size: 4
+  points: 256
+  learning_rate: 0.0003
+  weight_decay: 0.0001
+  warmup_share: 0.05
+  clip_norm: 1.0
+  seed: 0
+  loss: {direction: 1.0, position: 1.0, order: 1.0, dof: 1.0, state: 1.0, unit: 1.0, type: 1.0}
+  augment: {jitter: 0.005, dropout: 0.1, rotate_deg: 20.0}
+  output: models/real/pokenet
+  live: dvclive/finetune
+
+evaluate:
+  models:                      # name -> checkpoint, or "analytic" (joint fitting on the true segmentation)
+    pokenet: models/sim/pokenet/model.pt
+    pokenet_finetuned: models/real/pokenet/model.pt
+    gru: models/sim/gru/model.pt
+    screwnet: models/sim/screwnet/model.pt
+    analytic: analytic
+  sim: data/shards/sim         # test split: sim_test, held_out and partnet sets
+  real: data/shards/real       # test split: the recordings set
+  held_out: [furniture]
+  points: 256
+  featured: pokenet            # the model drawn in the sample pictures
+  metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares
+  table: reports/results.md
+  plots: plots/evaluate

@@ -43,6 +43,7 @@ def config_from_params(params: dict[str, Any]) -> SimDatasetConfig:
         per_category={k: int(v) for k, v in params["per_category"].items()},
         partnet_dirs=tuple(params.get("partnet_dirs") or ()),
         partnet_samples_per_object=int(params["partnet_samples_per_object"]),
+        partnet_split=params.get("partnet_split"),
         split_ratios={k: float(v) for k, v in params["split_ratios"].items()},
         held_out=tuple(params.get("held_out") or ()),
         seed=int(params["seed"]),

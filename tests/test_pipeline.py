@@ -31,7 +31,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
         (work / "metrics" / f"{name}.json").unlink(missing_ok=True)
     params = yaml.safe_load((work / "params.yaml").read_text())
     params["render_sim"].update(  # tiny: two categories, one PartNet sample each, small clouds
-        per_category={"microwave": 2, "furniture": 1},
+        per_category={"microwave": 10, "furniture": 1},  # 8 train, 1 val, 1 test
         partnet_samples_per_object=1,
         points=128,
         width=160,
@@ -42,6 +42,10 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
         categories=["microwave"], per_category=1, formats=["ros2_sqlite3"], rate_hz=8.0, calibration_views=4
     )
     params["shard_real"].update(points=128)
+    tiny = {"epochs": 1, "batch_size": 2, "points": 32}
+    params["train"].update(tiny)
+    params["finetune"].update(tiny)
+    params["evaluate"].update(points=32)
     (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     subprocess.run(["git", "init", "-q"], cwd=work, check=True)
     result = subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True)
@@ -52,7 +56,8 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     info = DatasetInfo.read(work / "data" / "shards" / "sim")
     assert info.splits["test"].per_category.get("furniture", 0) >= 1 + 3  # held out: procedural + PartNet
     assert "furniture" not in info.splits["train"].per_category
-    assert info.samples == 3 + 8
+    assert info.samples == 11 + 8
+    assert set(info.splits["train"].per_category) == {"microwave"}  # PartNet: test only
     assert {p.name for p in (work / "plots" / "sim").glob("*.png")} >= {"microwave.png", "furniture.png"}
     assert json.loads((work / "metrics" / "render_sim.json").read_text())["failed"] == 0
     # The real-data path: recorder -> ingest -> ground truth -> score, and the real shards.
@@ -67,3 +72,31 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert "accuracy.mean" in shown and "sequences_per_second" in shown
     again = subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True).stdout
     assert "didn't change" in again or "up to date" in again.lower()
+    # Models: checkpoints with cards, curves, metrics per model and set, the table.
+    for model in ("pokenet", "gru", "screwnet"):
+        assert (work / "models" / "sim" / model / "model.pt").is_file()
+        assert json.loads((work / "models" / "sim" / model / "card.json").read_text())["data"]["hashes"][
+            "train"
+        ]
+        assert (work / "dvclive" / "train" / model / "metrics.json").is_file()
+    assert (work / "models" / "real" / "pokenet" / "model.pt").is_file()
+    evaluated = json.loads((work / "metrics" / "evaluate" / "pokenet.json").read_text())
+    assert (
+        evaluated["sim_test"]["overall"]["samples"] == 1 and evaluated["partnet"]["overall"]["samples"] == 8
+    )
+    assert evaluated["held_out"]["overall"]["samples"] == 1
+    assert "| overall | pokenet |" in (work / "reports" / "results.md").read_text()
+    # Two runs that differ by their seed: dvc metrics diff shows the numbers that changed.
+    subprocess.run(["git", "add", "-A"], cwd=work, check=True, capture_output=True)
+    subprocess.run(
+        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "run 1"], cwd=work, check=True
+    )
+    params["train"]["seed"] = 1
+    (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True)
+    diff = subprocess.run(
+        ["dvc", "metrics", "diff", "--json"], cwd=work, capture_output=True, text=True, check=True
+    ).stdout
+    changed = json.loads(diff)
+    pokenet = changed.get("metrics/evaluate/pokenet.json", {})
+    assert any(key.endswith("direction_deg.axis_1.mean") for key in pokenet), sorted(changed)

@@ -3,7 +3,10 @@
 Each part's poses relative to the base go to the foundation's model selection
 (``fit_pose_track``); a part that stays rigid is no joint. The manipulation order is the
 order in which the joints start to move: the first frame whose state passes
-``onset_share`` of the joint's range (and at least 2 degrees or 1 cm).
+``onset_share`` of the joint's range (and at least 2 degrees or 1 cm). A part whose fitted
+states span less than 4 degrees or 2 cm while it is seen is no joint either ("still"): a
+part seen only while closed gives a near-static track, on which model selection may pick a
+hinge by a hair.
 """
 
 from __future__ import annotations
@@ -117,6 +120,11 @@ def ground_truth_oksm(
         states -= states[0]
         span = float(np.abs(states).max())
         floor = math.radians(2.0) if best.model == "revolute" else 0.01
+        if span < 2 * floor:  # barely moved while seen: noise a hinge or slider fitted, no joint
+            fits.append(
+                PartFit(name, "still", None, int(valid.sum()), {str(k): v for k, v in fit.scores.items()})
+            )
+            continue
         moving = np.flatnonzero(np.abs(states) > max(onset_share * span, floor))
         onset = int(moving[0]) if moving.size else frames
         centroid = np.concatenate(list(track.layout.values())).mean(axis=0)  # layout frame

@@ -44,6 +44,9 @@ class SimDatasetConfig:
     """Samples of each PartNet-Mobility object (new demonstration and camera each)."""
     split_ratios: dict[str, float] = field(default_factory=lambda: {"train": 0.8, "val": 0.1, "test": 0.1})
     """Share of each split; procedural samples are split per category, PartNet ones per object."""
+    partnet_split: str | None = "test"
+    """Split that every PartNet-Mobility object goes to ("test": real objects never trained
+    on, as the paper evaluates them); None splits them per object by ``split_ratios``."""
     held_out: tuple[str, ...] = ("furniture",)
     """Categories kept out of training: all their samples go to ``test``."""
     seed: int = 0
@@ -100,7 +103,7 @@ def plan_tasks(config: SimDatasetConfig) -> list[SampleTask]:
         folder: object_splits[i] for folder, i in zip(trainable, rng.permutation(len(trainable)), strict=True)
     }
     for index, folder in enumerate(folders):
-        split = split_of.get(folder, "test")
+        split = config.partnet_split or split_of.get(folder, "test")
         for k in range(config.partnet_samples_per_object):
             seed = config.seed * 1_000_000 + 500_000 + index * 1_000 + k
             tasks.append(

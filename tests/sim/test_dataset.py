@@ -31,6 +31,7 @@ def test_plan_splits_per_category_holds_out_furniture_and_keeps_objects_in_one_s
         per_category={"microwave": 10, "fridge": 10, "furniture": 4},
         partnet_dirs=(str(PARTNET),),
         partnet_samples_per_object=3,
+        partnet_split=None,
     )
     tasks = plan_tasks(config)
     assert len(tasks) == 24 + 8 * 3
@@ -43,6 +44,8 @@ def test_plan_splits_per_category_holds_out_furniture_and_keeps_objects_in_one_s
     assert {t.split for t in tasks if t.source == "partnet" and t.category != "furniture"} >= {"train"}
     assert plan_tasks(config) == tasks
     assert plan_tasks(replace(config, seed=1)) != tasks
+    held_out = plan_tasks(replace(config, partnet_split="test"))  # the default: never trained on
+    assert {t.split for t in held_out if t.source == "partnet"} == {"test"}
 
 
 def test_unknown_category_is_refused() -> None:

@@ -1,0 +1,49 @@
+"""Augmentations that keep the labels true: jitter, point dropout, and a turn about the
+camera's vertical axis applied to the points and to the axes alike."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import torch
+
+from pipeline.models.targets import Batch
+
+
+@dataclass(frozen=True)
+class AugmentConfig:
+    """How much each augmentation changes a batch."""
+
+    jitter: float = 0.005
+    """Gaussian noise on every point, in normalised units (object radius = 1)."""
+    dropout: float = 0.1
+    """Largest share of points per frame replaced by copies of kept ones."""
+    rotate_deg: float = 20.0
+    """Largest turn about the camera's y axis (vertical in the image), degrees."""
+
+
+def augment(batch: Batch, config: AugmentConfig, generator: torch.Generator) -> Batch:
+    """A copy of ``batch`` with its augmentations drawn from ``generator``."""
+    points = batch.points
+    B, T, N, _ = points.shape
+    angle = (torch.rand(B, generator=generator) * 2 - 1) * math.radians(config.rotate_deg)
+    cos, sin = torch.cos(angle), torch.sin(angle)
+    rotation = torch.zeros(B, 3, 3)
+    rotation[:, 0, 0], rotation[:, 0, 2] = cos, sin
+    rotation[:, 1, 1] = 1.0
+    rotation[:, 2, 0], rotation[:, 2, 2] = -sin, cos
+    turned = torch.einsum("bij,btnj->btni", rotation, points)
+    turned = turned + torch.randn(turned.shape, generator=generator) * config.jitter
+    if config.dropout > 0:
+        share = torch.rand(B, T, 1, generator=generator) * config.dropout
+        dropped = torch.rand(B, T, N, generator=generator) < share
+        source = torch.randint(0, N, (B, T, N), generator=generator)
+        index = torch.where(dropped, source, torch.arange(N).expand(B, T, N))
+        turned = torch.gather(turned, 2, index.unsqueeze(-1).expand(B, T, N, 3))
+    return replace(
+        batch,
+        points=turned,
+        directions=torch.einsum("bij,bkj->bki", rotation, batch.directions),
+        positions=torch.einsum("bij,bkj->bki", rotation, batch.positions),
+    )

@@ -1,0 +1,128 @@
+"""Every model on every test set, with the paper's metrics (``pipeline.evaluation``)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from pipeline.evaluation.metrics import SampleComparison, compare
+from pipeline.models.analytic import analytic_oksm
+from pipeline.models.predict import to_oksms
+from pipeline.models.targets import make_batch, take_points
+from pipeline.models.train import COLUMNS, device
+from pipeline.oksm import OKSM, oksm_from_dict
+from pipeline.shards.info import DatasetInfo
+from pipeline.shards.reader import open_dataset
+
+
+@dataclass(frozen=True)
+class TestSet:
+    """Samples of one split of a dataset, optionally filtered."""
+
+    name: str
+    """Name in the metrics (e.g. ``sim_test``)."""
+    root: str
+    """Dataset folder."""
+    split: str
+    """Split read."""
+    keep: Callable[[dict[str, Any]], bool] | None = None
+    """Which rows (category, source, ...) belong to the set; None keeps all."""
+
+
+@dataclass
+class Evaluated:
+    """One sample's prediction against its truth."""
+
+    sample_id: str
+    category: str
+    predicted: OKSM
+    true: OKSM
+    comparison: SampleComparison
+    points: np.ndarray
+    """(T, N, 3) the sample's points (camera frame), for pictures."""
+    intrinsics: np.ndarray
+    """(3, 3) K of the sample's camera."""
+
+
+def _groups(test_set: TestSet) -> Iterator[dict[str, Any]]:
+    if test_set.split not in DatasetInfo.read(Path(test_set.root)).splits:
+        return  # a split that holds no samples (few recordings): the set is empty
+    dataset = open_dataset(test_set.root, test_set.split)
+    for group in dataset.iter_arrays([*COLUMNS, "camera_intrinsics"]):
+        keep = [
+            i
+            for i in range(len(group["sample_id"]))
+            if test_set.keep is None or test_set.keep({k: group[k][i] for k in ("category", "source")})
+        ]
+        if keep:
+            yield {
+                k: (v[keep] if isinstance(v, np.ndarray) else [v[i] for i in keep]) for k, v in group.items()
+            }
+
+
+def evaluate(
+    predictor: nn.Module | str, test_set: TestSet, points: int = 256, batch_size: int = 32
+) -> list[Evaluated]:
+    """Predict every sample of ``test_set`` with a model, or with ``"analytic"`` (the fit on
+    the true segmentation), and compare each prediction with the truth (slot pairing)."""
+    results = []
+    generator = torch.Generator().manual_seed(0)
+    for group in _groups(test_set):
+        for start in range(0, len(group["sample_id"]), batch_size):
+            rows = {k: v[start : start + batch_size] for k, v in group.items()}
+            truths = [oksm_from_dict(o) for o in rows["oksm"]]
+            if isinstance(predictor, str):
+                predicted = [
+                    analytic_oksm(p.astype(np.float64), link, t.object_id, t.category, t.source)
+                    for p, link, t in zip(rows["points"], rows["point_link"], truths, strict=True)
+                ]
+            else:
+                tensors = {"points": torch.from_numpy(np.array(rows["points"])), "oksm": rows["oksm"]}
+                batch = take_points(make_batch(tensors), points, generator)
+                with torch.no_grad():
+                    prediction = predictor(batch.points.to(device()))
+                predicted = to_oksms(
+                    prediction,
+                    batch,
+                    [t.object_id for t in truths],
+                    [t.category for t in truths],
+                    [t.source for t in truths],
+                )
+            for k, (p, t) in enumerate(zip(predicted, truths, strict=True)):
+                results.append(
+                    Evaluated(
+                        str(rows["sample_id"][k]),
+                        t.category,
+                        p,
+                        t,
+                        compare(p, t),
+                        np.asarray(rows["points"][k]),
+                        np.asarray(rows["camera_intrinsics"][k], np.float64),
+                    )
+                )
+    return results
+
+
+def default_test_sets(sim: str | Path, real: str | Path, held_out: tuple[str, ...]) -> list[TestSet]:
+    """The four sets of the paper's evaluation: procedural test objects of the training
+    categories, the held-out categories (furniture), the PartNet-Mobility objects, and the
+    recordings' test split."""
+    return [
+        TestSet(
+            "sim_test",
+            str(sim),
+            "test",
+            lambda r: r["source"] == "procedural" and r["category"] not in held_out,
+        ),
+        TestSet(
+            "held_out", str(sim), "test", lambda r: r["source"] == "procedural" and r["category"] in held_out
+        ),
+        TestSet("partnet", str(sim), "test", lambda r: r["source"] == "partnet"),
+        TestSet("recordings", str(real), "test"),
+    ]

@@ -1,0 +1,56 @@
+"""A training job as the DVC stages run it: params to a TrainConfig, train, save model and card."""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+from typing import Any
+
+from pipeline.models.augment import AugmentConfig
+from pipeline.models.card import data_hashes, model_card, write_card
+from pipeline.models.losses import LossWeights
+from pipeline.models.networks import build_model
+from pipeline.models.train import TrainConfig, device, load_checkpoint, save_checkpoint, train
+
+log = logging.getLogger(__name__)
+
+
+def train_config(params: dict[str, Any], model: str) -> TrainConfig:
+    """A TrainConfig from a ``train`` or ``finetune`` params block."""
+    return TrainConfig(
+        model=model,
+        epochs=int(params["epochs"]),
+        batch_size=int(params["batch_size"]),
+        points=int(params["points"]),
+        learning_rate=float(params["learning_rate"]),
+        weight_decay=float(params["weight_decay"]),
+        warmup_share=float(params["warmup_share"]),
+        clip_norm=float(params["clip_norm"]),
+        seed=int(params["seed"]),
+        loss=LossWeights(**{k: float(v) for k, v in params["loss"].items()}),
+        augment=AugmentConfig(**{k: float(v) for k, v in params["augment"].items()}),
+    )
+
+
+def run(
+    params: dict[str, Any], kind: str, frames: int, init: str | None, output: Path, live_dir: Path
+) -> None:
+    """Train (from ``init``'s weights when given), save the checkpoint and its card."""
+    from dvclive.live import Live
+
+    config = train_config(params, kind)
+    model = build_model(kind, frames) if init is None else load_checkpoint(init)[0]
+    start = time.perf_counter()
+    with Live(str(live_dir), dvcyaml=None, save_dvc_exp=False, report=None) as live:
+        model, result = train(model, config, params["data"], params["data"], live, label=output.name)
+    result.update(
+        seconds=time.perf_counter() - start,
+        device=device(),
+        parameters=sum(p.numel() for p in model.parameters()),
+    )
+    data = {"train": params["data"], "init": init, "hashes": data_hashes(params["data"])}
+    card = model_card(kind, params, data, result)
+    save_checkpoint(model, kind, frames, output / "model.pt", card)
+    write_card(output, card)
+    log.info("%s: best val loss %.3f in %.0f s -> %s", kind, result["best_score"], result["seconds"], output)

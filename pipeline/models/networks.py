@@ -1,0 +1,195 @@
+"""Pokenet, its GRU ablation and ScrewNet extended to K joints (PyTorch).
+
+Every model maps normalised point sequences (B, T, N, 3) to a ``Prediction`` for K joint
+slots ordered by manipulation order (see ``targets`` for the normalisation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from pipeline.models.targets import SLOTS
+
+
+@dataclass
+class Prediction:
+    """What a model predicts for a batch (B samples, K slots, T frames), normalised frame."""
+
+    dof_logits: torch.Tensor
+    """(B, K) logits of the joint count 1..K."""
+    type_logits: torch.Tensor
+    """(B, K, 2) logits of revolute / prismatic per slot."""
+    directions: torch.Tensor
+    """(B, K, 3) axis directions as predicted (not unit: the unit-norm term pulls them to 1)."""
+    positions: torch.Tensor
+    """(B, K, 3) a point on each axis."""
+    states: torch.Tensor
+    """(B, K, T) per-frame states: radians, or normalised lengths for prismatic slots."""
+    onsets: torch.Tensor
+    """(B, K) when each slot's joint starts to move (share of the sequence): the order head."""
+    moments: torch.Tensor | None = None
+    """(B, K, 3) Plücker moments (ScrewNet only)."""
+    rotations: torch.Tensor | None = None
+    """(B, K, T) screw rotation per frame, radians (ScrewNet only)."""
+    translations: torch.Tensor | None = None
+    """(B, K, T) screw translation per frame, normalised (ScrewNet only)."""
+
+
+class PointNetEncoder(nn.Module):
+    """PointNet without transforms: a shared per-point MLP (with batch norm), then a max over
+    the points."""
+
+    def __init__(self, width: int = 256) -> None:
+        super().__init__()
+        self.mlp = nn.Sequential(
+            nn.Conv1d(6, 64, 1),
+            nn.BatchNorm1d(64),
+            nn.ReLU(),
+            nn.Conv1d(64, 128, 1),
+            nn.BatchNorm1d(128),
+            nn.ReLU(),
+            nn.Conv1d(128, width, 1),
+            nn.BatchNorm1d(width),
+        )
+
+    def forward(self, points: torch.Tensor) -> torch.Tensor:
+        """(M, N, 6) clouds (points and their motion, ``with_motion``) to (M, width) features."""
+        return self.mlp(points.transpose(1, 2)).amax(dim=2)
+
+
+def with_motion(points: torch.Tensor) -> torch.Tensor:
+    """(B, T, N, 6): each point and its offset from the nearest point of frame 0.
+
+    Near zero on whatever has not moved, the offsets show each frame's motion point by point,
+    which a max-pooled global feature would otherwise have to infer from shape alone."""
+    nearest = torch.cdist(points, points[:, :1].expand_as(points)).argmin(dim=-1)
+    first = torch.gather(points[:, :1].expand_as(points), 2, nearest.unsqueeze(-1).expand_as(points))
+    return torch.cat([points, points - first], dim=-1)
+
+
+def _frames(encoder: PointNetEncoder, points: torch.Tensor) -> torch.Tensor:
+    B, T, N, _ = points.shape
+    return encoder(with_motion(points).reshape(B * T, N, 6)).reshape(B, T, -1)
+
+
+class Pokenet(nn.Module):
+    """Pokenet: per-frame PointNet tokens (each frame's feature and its difference from frame
+    0's) plus a learnt time embedding, a transformer encoder
+    over the T frame tokens (or, for the ablation, a GRU), mean pooling, and MLP heads.
+
+    Heads, per sample: the joint count (classes 1..K); per slot k (joints in manipulation
+    order): the type (revolute / prismatic), the axis direction, a point on the axis, the
+    state in every frame, and the onset of the joint's motion, whose ranking is the
+    predicted manipulation order.
+    """
+
+    def __init__(
+        self,
+        frames: int,
+        temporal: str = "transformer",
+        width: int = 128,
+        layers: int = 2,
+        heads: int = 4,
+        dropout: float = 0.1,
+        slots: int = SLOTS,
+    ) -> None:
+        super().__init__()
+        self.frames, self.slots, self.temporal = frames, slots, temporal
+        self.encoder = PointNetEncoder(256)
+        self.project = nn.Linear(2 * 256, width)
+        self.time = nn.Embedding(frames, width)
+        self.sequence: nn.Module
+        if temporal == "transformer":
+            layer = nn.TransformerEncoderLayer(
+                width, heads, 2 * width, dropout, batch_first=True, norm_first=True
+            )
+            self.sequence = nn.TransformerEncoder(layer, layers, enable_nested_tensor=False)
+        elif temporal == "gru":
+            self.sequence = nn.GRU(width, width, layers, batch_first=True, dropout=dropout)
+        else:
+            raise ValueError(f"temporal must be transformer or gru, not {temporal!r}")
+        self.trunk = nn.Sequential(nn.Linear(width, 256), nn.ReLU(), nn.Linear(256, 256), nn.ReLU())
+        self.dof = nn.Linear(256, slots)
+        self.joint_type = nn.Linear(256, slots * 2)
+        self.direction = nn.Linear(256, slots * 3)
+        self.position = nn.Linear(256, slots * 3)
+        self.state = nn.Linear(256, slots * frames)
+        self.onset = nn.Linear(256, slots)
+
+    def forward(self, points: torch.Tensor) -> Prediction:
+        B = points.shape[0]
+        features = _frames(self.encoder, points)
+        # Each token carries its frame and how it differs from frame 0: the motion, made explicit.
+        motion = torch.cat([features, features - features[:, :1]], dim=-1)
+        tokens = self.project(motion) + self.time.weight[None]
+        encoded = self.sequence(tokens)
+        if isinstance(encoded, tuple):  # GRU: (outputs, hidden)
+            encoded = encoded[0]
+        h = self.trunk(encoded.mean(dim=1))
+        K, T = self.slots, self.frames
+        return Prediction(
+            dof_logits=self.dof(h),
+            type_logits=self.joint_type(h).reshape(B, K, 2),
+            directions=self.direction(h).reshape(B, K, 3),
+            positions=self.position(h).reshape(B, K, 3),
+            states=self.state(h).reshape(B, K, T),
+            onsets=torch.sigmoid(self.onset(h)),
+        )
+
+
+class ScrewNetK(nn.Module):
+    """ScrewNet (Jain et al.) extended to K joints: a per-frame PointNet encoder (in place of
+    the original's depth-image CNN, so that both models see the same input), an LSTM over the
+    frames, and per slot a screw: a Plücker line (direction l, moment m) and the per-frame
+    configuration (rotation about and translation along it). The K-joint extension adds a
+    joint count and a type per slot; its slots are its order (no order head)."""
+
+    def __init__(self, frames: int, width: int = 256, layers: int = 2, slots: int = SLOTS) -> None:
+        super().__init__()
+        self.frames, self.slots = frames, slots
+        self.encoder = PointNetEncoder(width)
+        self.lstm = nn.LSTM(width, width, layers, batch_first=True)
+        self.trunk = nn.Sequential(nn.Linear(width, 256), nn.ReLU())
+        self.dof = nn.Linear(256, slots)
+        self.joint_type = nn.Linear(256, slots * 2)
+        self.line = nn.Linear(256, slots * 6)
+        self.configuration = nn.Linear(256, slots * frames * 2)
+
+    def forward(self, points: torch.Tensor) -> Prediction:
+        B = points.shape[0]
+        K, T = self.slots, self.frames
+        outputs, _ = self.lstm(_frames(self.encoder, points))
+        h = self.trunk(outputs[:, -1])
+        line = self.line(h).reshape(B, K, 6)
+        direction, moment = line[..., :3], line[..., 3:]
+        unit = direction / direction.norm(dim=-1, keepdim=True).clamp_min(1e-6)
+        configuration = self.configuration(h).reshape(B, K, T, 2)
+        rotations, translations = configuration[..., 0], configuration[..., 1]
+        type_logits = self.joint_type(h).reshape(B, K, 2)
+        prismatic = type_logits.argmax(dim=-1, keepdim=True) == 1
+        order = torch.arange(K, dtype=points.dtype, device=points.device) / K
+        return Prediction(
+            dof_logits=self.dof(h),
+            type_logits=type_logits,
+            directions=direction,
+            positions=torch.cross(unit, moment, dim=-1),  # the line's point nearest the origin
+            states=torch.where(prismatic, translations, rotations),
+            onsets=order.expand(B, K),
+            moments=moment,
+            rotations=rotations,
+            translations=translations,
+        )
+
+
+def build_model(kind: str, frames: int) -> nn.Module:
+    """``pokenet``, ``gru`` (Pokenet with a GRU) or ``screwnet``."""
+    if kind == "pokenet":
+        return Pokenet(frames, "transformer")
+    if kind == "gru":
+        return Pokenet(frames, "gru")
+    if kind == "screwnet":
+        return ScrewNetK(frames)
+    raise ValueError(f"unknown model {kind!r} (pokenet, gru or screwnet)")

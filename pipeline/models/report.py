@@ -1,0 +1,133 @@
+"""The results table (the paper's shape) and the evaluation pictures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from pipeline.models.evaluate import Evaluated
+from pipeline.oksm import OKSM
+from pipeline.sim.pictures import project
+
+
+def _cell(block: dict[str, Any] | None, digits: int = 1) -> str:
+    if not block or block.get("mean") is None:
+        return "-"
+    low, high = block.get("ci95_low"), block.get("ci95_high")
+    half = f" ± {(high - low) / 2:.{digits}f}" if low is not None and high is not None else ""
+    return f"{block['mean']:.{digits}f}{half}"
+
+
+def results_table(metrics: dict[str, dict[str, Any]], sets: list[str]) -> str:
+    """Markdown: per test set, one row per (category, model): direction (deg) and position (cm)
+    per axis 1-3 with 95 % CIs, state errors, and DoF / type / order accuracy."""
+    lines = []
+    for name in sets:
+        lines += [
+            f"### {name}",
+            "",
+            "| category | model | n | axis 1 dir (°) | axis 1 pos (cm) | axis 2 dir (°) | axis 2 pos (cm) "
+            "| axis 3 dir (°) | axis 3 pos (cm) | state (°) | state (cm) | DoF acc | type acc | order acc |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        categories = sorted({c for m in metrics.values() for c in m.get(name, {}).get("per_category", {})})
+        for category in ["overall", *categories]:
+            for model, by_set in metrics.items():
+                summary = by_set.get(name)
+                if not summary:
+                    continue
+                block = summary["overall"] if category == "overall" else summary["per_category"].get(category)
+                if not block:
+                    continue
+                cells = [category, model, str(block["samples"])]
+                for axis in (1, 2, 3):
+                    cells += [
+                        _cell(block["direction_deg"][f"axis_{axis}"]),
+                        _cell(block["position_cm"][f"axis_{axis}"]),
+                    ]
+                cells += [
+                    _cell(block["state_error"]["revolute_deg"]),
+                    _cell(block["state_error"]["prismatic_cm"]),
+                ]
+                cells += [_cell(block[k], 2) for k in ("dof_accuracy", "type_accuracy", "order_accuracy")]
+                lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def plot_errors(results: dict[str, list[Evaluated]], title: str, path: str | Path) -> None:
+    """Box plots of axis-1 direction and position errors per category, one box per model."""
+    categories = sorted({r.category for rs in results.values() for r in rs})
+    figure, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    width = 0.8 / max(len(results), 1)
+    for m, (model, evaluated) in enumerate(results.items()):
+        for a, (name, unit) in enumerate((("direction_deg", "°"), ("position_cm", "cm"))):
+            data = [
+                [
+                    getattr(j, name)
+                    for r in evaluated
+                    if r.category == c
+                    for j in r.comparison.joints
+                    if j.slot == 1
+                ]
+                for c in categories
+            ]
+            spots = np.arange(len(categories)) + (m - (len(results) - 1) / 2) * width
+            boxes = axes[a].boxplot(
+                [d if d else [np.nan] for d in data], positions=spots, widths=width * 0.9, patch_artist=True
+            )
+            colour = plt.get_cmap("tab10")(m)
+            for box in boxes["boxes"]:
+                box.set_facecolor(colour)
+            axes[a].plot([], [], "s", color=colour, label=model)
+            axes[a].set_ylabel(f"axis 1 {name.split('_')[0]} error ({unit})")
+    for axis in axes:
+        axis.set_xticks(range(len(categories)), categories, rotation=20)
+        axis.grid(axis="y", alpha=0.3)
+    axes[0].legend(fontsize=8)
+    figure.suptitle(title)
+    figure.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
+def _axes(axis: Any, K: np.ndarray, oksm: OKSM, length: float, style: str, label: str) -> None:
+    for number, joint in enumerate(oksm.joints, start=1):
+        ends = np.stack(
+            [joint.position - length * joint.direction, joint.position + length * joint.direction]
+        )
+        if (ends[:, 2] <= 0.05).any():
+            continue
+        line = project(K, ends)
+        colour = plt.get_cmap("tab10")(number)
+        axis.plot(line[:, 0], line[:, 1], style, color=colour, linewidth=2, label=f"{label} {number}")
+
+
+def plot_prediction(sample: Evaluated, model: str, path: str | Path) -> None:
+    """A sample's first and last clouds with the true (solid) and predicted (dashed) axes."""
+    figure, axes = plt.subplots(1, 2, figsize=(9, 4))
+    length = 0.3 * float(np.ptp(sample.points[0], axis=0).max())
+    for axis, frame in zip(axes, (0, len(sample.points) - 1), strict=True):
+        pixels = project(sample.intrinsics, sample.points[frame].astype(np.float64))
+        axis.scatter(pixels[:, 0], pixels[:, 1], s=1, c="0.4", linewidths=0)
+        _axes(axis, sample.intrinsics, sample.true, length, "-", "true")
+        _axes(axis, sample.intrinsics, sample.predicted, length, "--", model)
+        axis.invert_yaxis()
+        axis.set_aspect("equal")
+        axis.set_title(f"frame {frame}", fontsize=9)
+        axis.axis("off")
+    axes[1].legend(fontsize=7, loc="lower right")
+    figure.suptitle(
+        f"{sample.sample_id} ({sample.category}): true axes solid, {model} dashed, numbered by order"
+    )
+    figure.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=110)
+    plt.close(figure)

@@ -1,0 +1,203 @@
+"""Training: AdamW, a warm-up then cosine schedule, gradient clipping, seeded and deterministic
+on CPU, batches streamed from the shard store, curves through dvclive, the best model on the
+validation split kept."""
+
+from __future__ import annotations
+
+import copy
+import logging
+import math
+import pickle
+from collections.abc import Iterator
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+from tqdm import tqdm
+
+from pipeline.models.augment import AugmentConfig, augment
+from pipeline.models.losses import LossWeights, loss_terms, total_loss
+from pipeline.models.targets import Batch, make_batch, take_points
+from pipeline.shards.info import DatasetInfo
+from pipeline.shards.reader import open_dataset
+from pipeline.shards.torch_dataset import ShardStream
+
+log = logging.getLogger(__name__)
+#: Columns a model reads from a ``sequence`` shard.
+COLUMNS = ["sample_id", "object_id", "category", "source", "points", "point_link", "oksm"]
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """How a model is trained."""
+
+    model: str = "pokenet"
+    """pokenet, gru or screwnet."""
+    epochs: int = 30
+    """Passes over the training split."""
+    batch_size: int = 16
+    """Samples per step."""
+    points: int = 256
+    """Points per frame the model sees: a random subset of the shard's cloud (fresh each step
+    in training, fixed by seed 0 in evaluation); a quarter of 1024 trains five times faster."""
+    learning_rate: float = 1e-3
+    """Peak AdamW learning rate."""
+    weight_decay: float = 1e-4
+    """AdamW weight decay."""
+    warmup_share: float = 0.05
+    """Share of the steps spent warming the learning rate up (then cosine decay)."""
+    clip_norm: float = 1.0
+    """Gradients are clipped to this global norm."""
+    seed: int = 0
+    """Seeds the weights, the shuffle and the augmentations."""
+    loss: LossWeights = field(default_factory=LossWeights)
+    """λ of each loss term."""
+    augment: AugmentConfig = field(default_factory=AugmentConfig)
+    """Augmentations of the training batches."""
+
+
+def device() -> torch.device:
+    """CUDA when present, else the CPU."""
+    return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+
+
+def batches(root: str | Path, split: str, batch_size: int, shuffle: bool, seed: int) -> ShardStream:
+    """A stream of ``Batch`` objects from a split of a sequence dataset."""
+    return ShardStream(
+        open_dataset(root, split),
+        columns=COLUMNS,
+        batch_size=batch_size,
+        shuffle=shuffle,
+        seed=seed,
+        transform=lambda rows: {"batch": make_batch(rows), "rows": rows},
+    )
+
+
+def _split_or_none(root: str | Path | None, split: str, batch_size: int) -> ShardStream | None:
+    """The split's stream, or None when the dataset has no such split (few recordings)."""
+    if root is None or split not in DatasetInfo.read(Path(root)).splits:
+        return None
+    return batches(root, split, batch_size, False, 0)
+
+
+def iterate_batches(stream: ShardStream) -> Iterator[tuple[Batch, dict[str, Any]]]:
+    """(Batch, the shard rows it came from) for every batch of ``stream``."""
+    for item in torch.utils.data.DataLoader(stream, batch_size=None, num_workers=0):
+        yield item["batch"], item["rows"]
+
+
+def evaluate_loss(
+    model: nn.Module, stream: ShardStream, weights: LossWeights, points: int
+) -> dict[str, float]:
+    """Mean loss terms over a stream (no augmentation), and the mean direction error (deg)."""
+    model.eval()
+    generator = torch.Generator().manual_seed(0)
+    sums: dict[str, float] = {}
+    count, angles = 0, []
+    with torch.no_grad():
+        for batch, _ in iterate_batches(stream):
+            batch = take_points(batch, points, generator).to(device())
+            prediction = model(batch.points)
+            terms = loss_terms(prediction, batch)
+            size = batch.points.shape[0]
+            for name, value in terms.items():
+                sums[name] = sums.get(name, 0.0) + float(value) * size
+            sums["loss"] = sums.get("loss", 0.0) + float(total_loss(terms, weights)) * size
+            count += size
+            unit = prediction.directions / prediction.directions.norm(dim=-1, keepdim=True).clamp_min(1e-6)
+            cosine = (unit * batch.directions).sum(-1).abs().clamp(max=1.0)
+            angles += torch.rad2deg(torch.acos(cosine))[batch.mask > 0].cpu().tolist()
+    result = {name: value / max(count, 1) for name, value in sums.items()}
+    result["direction_deg"] = float(np.mean(angles)) if angles else float("nan")
+    return result
+
+
+def train(
+    model: nn.Module,
+    config: TrainConfig,
+    train_root: str | Path,
+    val_root: str | Path | None,
+    live: Any | None = None,
+    label: str = "train",
+) -> tuple[nn.Module, dict[str, Any]]:
+    """Train ``model`` on ``train_root``'s train split; returns the model that did best on the
+    val split (on the training loss where there is no val split) and its history."""
+    torch.manual_seed(config.seed)
+    torch.use_deterministic_algorithms(True, warn_only=True)
+    model.to(device())
+    train_stream = batches(train_root, "train", config.batch_size, True, config.seed)
+    val_stream = _split_or_none(val_root, "val", config.batch_size)
+    steps = max(1, config.epochs * len(train_stream))
+    optimiser = torch.optim.AdamW(
+        model.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay
+    )
+    warmup = max(1, int(config.warmup_share * steps))
+    schedule = torch.optim.lr_scheduler.LambdaLR(
+        optimiser,
+        lambda step: (
+            min(1.0, (step + 1) / warmup)
+            * 0.5
+            * (1 + math.cos(math.pi * min(1.0, max(0, step - warmup) / max(1, steps - warmup))))
+        ),
+    )
+    generator = torch.Generator().manual_seed(config.seed)
+    best: tuple[float, dict[str, Any]] = (math.inf, {})
+    history: list[dict[str, float]] = []
+    progress = tqdm(total=steps, desc=label, unit="step", mininterval=2.0)
+    for epoch in range(config.epochs):
+        model.train()
+        train_stream.set_epoch(epoch)
+        running, seen = 0.0, 0
+        for batch, _ in iterate_batches(train_stream):
+            batch = augment(take_points(batch, config.points, generator), config.augment, generator)
+            batch = batch.to(device())
+            loss = total_loss(loss_terms(model(batch.points), batch), config.loss)
+            optimiser.zero_grad()
+            loss.backward()  # type: ignore[no-untyped-call]
+            nn.utils.clip_grad_norm_(model.parameters(), config.clip_norm)
+            optimiser.step()
+            schedule.step()
+            running, seen = running + float(loss), seen + 1
+            progress.update(1)
+            progress.set_postfix(epoch=epoch, loss=f"{running / seen:.3f}")
+        record = {"epoch": float(epoch), "train_loss": running / max(seen, 1)}
+        if val_stream is not None:
+            scores = evaluate_loss(model, val_stream, config.loss, config.points)
+            record.update(val_loss=scores["loss"], val_direction_deg=scores["direction_deg"])
+        history.append(record)
+        if live is not None:
+            for name, value in record.items():
+                if name != "epoch":
+                    live.log_metric(f"{label}/{name}", value)
+            live.next_step()
+        score = record.get("val_loss", record["train_loss"])
+        if score < best[0]:
+            best = (score, copy.deepcopy(model.state_dict()))
+    progress.close()
+    model.load_state_dict(best[1])
+    return model, {"history": history, "best_score": best[0], "config": asdict(config)}
+
+
+def save_checkpoint(model: nn.Module, kind: str, frames: int, path: str | Path, card: dict[str, Any]) -> None:
+    """Write the weights, what rebuilds the model, and its card, to a temporary name then rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.tmp")
+    torch.save({"kind": kind, "frames": frames, "state_dict": model.state_dict(), "card": card}, temporary)
+    temporary.replace(path)
+
+
+def load_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any]]:
+    """The model saved at ``path`` (in eval mode, on ``device()``) and its card."""
+    from pipeline.models.networks import build_model
+
+    try:
+        saved = torch.load(Path(path), map_location="cpu", weights_only=False)
+    except (OSError, RuntimeError, pickle.UnpicklingError, EOFError) as error:
+        raise ValueError(f"{path}: not a readable checkpoint ({error})") from error
+    model = build_model(saved["kind"], int(saved["frames"]))
+    model.load_state_dict(saved["state_dict"])
+    return model.to(device()).eval(), dict(saved["card"])

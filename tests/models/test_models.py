@@ -1,0 +1,186 @@
+"""Pokenet and its baselines: shapes, masking, the loss's invariances, overfitting, checkpoints."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from pipeline.models.augment import AugmentConfig, augment
+from pipeline.models.losses import LossWeights, loss_terms, total_loss
+from pipeline.models.networks import Prediction, build_model
+from pipeline.models.predict import to_oksms
+from pipeline.models.targets import SLOTS, make_batch
+from pipeline.models.train import load_checkpoint, save_checkpoint
+from pipeline.oksm import OKSM, oksm_to_dict
+from tests.conftest import make_joint
+
+T, N = 12, 64
+
+
+def _rows(count: int, seed: int = 0) -> dict[str, object]:
+    """Clouds that move as their OKSM says: a base box and one or two panels turning about
+    their axes or sliding (small but real sequences, labels consistent with the points)."""
+    rng = np.random.default_rng(seed)
+    points, oksms = [], []
+    for i in range(count):
+        joints = []
+        for k in range(1 + i % 2):
+            direction = rng.normal(size=3)
+            joints.append(
+                make_joint(
+                    "revolute" if (i + k) % 2 == 0 else "prismatic",
+                    T,
+                    direction=direction / np.linalg.norm(direction),
+                    position=rng.uniform(-0.2, 0.2, 3) + np.array([0, 0, 1.5]),
+                )
+            )
+        oksm = OKSM("obj", "box", "procedural", T, tuple(joints))
+        base = rng.uniform(-0.2, 0.2, (N // 2, 3)) + np.array([0, 0, 1.5])
+        frames = []
+        for t in range(T):
+            moving = []
+            for joint in oksm.joints:
+                part = rng.uniform(-0.1, 0.1, (N // (2 * len(oksm.joints)), 3)) + joint.position + 0.1
+                if joint.type.value == "revolute":
+                    angle = joint.states[t]
+                    axis = joint.direction
+                    cross = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+                    turn = np.eye(3) + np.sin(angle) * cross + (1 - np.cos(angle)) * cross @ cross
+                    part = (part - joint.position) @ turn.T + joint.position
+                else:
+                    part = part + joint.states[t] * joint.direction
+                moving.append(part)
+            cloud = np.concatenate([base, *moving])
+            frames.append(np.resize(cloud, (N, 3)))
+        points.append(np.stack(frames))
+        oksms.append(oksm_to_dict(oksm))
+    return {"points": torch.as_tensor(np.stack(points), dtype=torch.float32), "oksm": oksms}
+
+
+@pytest.mark.parametrize("kind", ["pokenet", "gru", "screwnet"])
+def test_every_head_has_its_shape(kind: str) -> None:
+    batch = make_batch(_rows(4))
+    prediction = build_model(kind, T)(batch.points)
+    assert prediction.dof_logits.shape == (4, SLOTS)
+    assert prediction.type_logits.shape == (4, SLOTS, 2)
+    assert prediction.directions.shape == prediction.positions.shape == (4, SLOTS, 3)
+    assert prediction.states.shape == (4, SLOTS, T)
+    assert prediction.onsets.shape == (4, SLOTS)
+    assert torch.isfinite(total_loss(loss_terms(prediction, batch), LossWeights()))
+
+
+def test_targets_are_normalised_and_masked() -> None:
+    rows = _rows(2)
+    batch = make_batch(rows)
+    assert batch.mask.tolist() == [[1, 0, 0], [1, 1, 0]]
+    assert batch.dof.tolist() == [0, 1]
+    assert torch.allclose(batch.points[:, 0].mean(dim=1), torch.zeros(2, 3), atol=1e-5)
+    assert torch.allclose(batch.points[:, 0].norm(dim=-1).amax(dim=1), torch.ones(2))
+    first = rows["oksm"][0]["joints"][0]  # type: ignore[index]
+    expected = (torch.tensor(first["position"], dtype=torch.float32) - batch.center[0]) / batch.scale[0]
+    assert torch.allclose(batch.positions[0, 0], expected, atol=1e-5)
+
+
+def _prediction(batch_size: int) -> Prediction:
+    generator = torch.Generator().manual_seed(1)
+
+    def draw(*shape: int) -> torch.Tensor:
+        return torch.randn(*shape, generator=generator)
+
+    return Prediction(
+        draw(batch_size, SLOTS),
+        draw(batch_size, SLOTS, 2),
+        draw(batch_size, SLOTS, 3),
+        draw(batch_size, SLOTS, 3),
+        draw(batch_size, SLOTS, T),
+        torch.rand(batch_size, SLOTS, generator=generator),
+    )
+
+
+def test_absent_joints_do_not_count() -> None:
+    batch = make_batch(_rows(2))
+    prediction = _prediction(2)
+    before = loss_terms(prediction, batch)
+    changed = replace(prediction, directions=prediction.directions.clone(), states=prediction.states.clone())
+    changed.directions[0, 1:] = 100.0  # sample 0 has one joint: slots 2 and 3 are absent
+    changed.states[0, 1:] = -50.0
+    after = loss_terms(changed, batch)
+    for name in ("direction", "position", "state", "unit", "order", "type"):
+        assert torch.isclose(before[name], after[name]), name
+
+
+def test_the_direction_term_ignores_the_axis_sign_and_the_states_follow_it() -> None:
+    batch = make_batch(_rows(3))
+    prediction = replace(_prediction(3), directions=batch.directions.clone(), states=batch.states.clone())
+    flipped = replace(prediction, directions=-prediction.directions, states=-prediction.states)
+    for name in ("direction", "state", "position"):
+        assert torch.isclose(loss_terms(prediction, batch)[name], loss_terms(flipped, batch)[name]), name
+    assert float(loss_terms(flipped, batch)["direction"]) < 2e-3  # radians (acos clamped below 1)
+    assert float(loss_terms(replace(flipped, states=prediction.states), batch)["state"]) > 0.01
+
+
+def test_augmentation_turns_the_labels_with_the_points() -> None:
+    batch = make_batch(_rows(2))
+    turned = augment(
+        batch, AugmentConfig(jitter=0.0, dropout=0.0, rotate_deg=40.0), torch.Generator().manual_seed(3)
+    )
+    # The axis of joint 1 is the same line in the points' frame: a point on it stays on it.
+    before = batch.points[0, 0, 0] - batch.positions[0, 0]
+    after = turned.points[0, 0, 0] - turned.positions[0, 0]
+    assert torch.isclose(before.norm(), after.norm(), atol=1e-5)
+    assert torch.isclose(
+        (before * batch.directions[0, 0]).sum(), (after * turned.directions[0, 0]).sum(), atol=1e-5
+    )
+    assert not torch.allclose(turned.points, batch.points)
+
+
+@pytest.mark.parametrize("kind", ["pokenet", "screwnet"])
+def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
+    torch.manual_seed(0)
+    batch = make_batch(_rows(8))
+    model = build_model(kind, T)
+    optimiser = torch.optim.AdamW(model.parameters(), lr=2e-3)
+    first = None
+    for _ in range(250):
+        loss = total_loss(loss_terms(model(batch.points), batch), LossWeights())
+        first = float(loss) if first is None else first
+        optimiser.zero_grad()
+        loss.backward()  # type: ignore[no-untyped-call]
+        optimiser.step()
+    assert float(loss) < 0.05 * first and float(loss) < 0.3, (first, float(loss))
+
+
+def test_a_checkpoint_round_trips(tmp_path: Path) -> None:
+    model = build_model("pokenet", T).eval()
+    batch = make_batch(_rows(2))
+    save_checkpoint(model, "pokenet", T, tmp_path / "m" / "model.pt", {"model": "pokenet"})
+    loaded, card = load_checkpoint(tmp_path / "m" / "model.pt")
+    assert card == {"model": "pokenet"}
+    with torch.no_grad():
+        a, b = model(batch.points), loaded(batch.points.to(next(loaded.parameters()).device))
+    assert torch.allclose(a.directions, b.directions.cpu())
+    (tmp_path / "broken.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(ValueError, match=r"broken\.pt: not a readable checkpoint"):
+        load_checkpoint(tmp_path / "broken.pt")
+
+
+def test_predictions_become_valid_oksms_in_metres() -> None:
+    batch = make_batch(_rows(2))
+    prediction = replace(
+        _prediction(2),
+        dof_logits=torch.tensor([[5.0, 0, 0], [0, 5.0, 0]]),
+        onsets=torch.tensor([[0.1, 0.2, 0.3], [0.9, 0.1, 0.5]]),
+        positions=batch.positions.clone(),
+    )
+    oksms = to_oksms(prediction, batch, ["a", "b"], ["box", "box"], ["procedural"] * 2)
+    assert [o.dof for o in oksms] == [1, 2]
+    true = make_batch(_rows(2))
+    expected = true.center[1] + true.scale[1] * true.positions[1, 0]
+    assert np.allclose(
+        oksms[1].joints[1].position, expected.double().numpy(), atol=1e-5
+    )  # slot 1 moved second
+    assert all(abs(np.linalg.norm(j.direction) - 1) < 1e-9 for o in oksms for j in o.joints)
