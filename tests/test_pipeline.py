@@ -14,6 +14,13 @@ from pipeline.shards.info import DatasetInfo
 from tests.conftest import REPO, require
 
 
+def _commit(work: Path, message: str) -> None:
+    subprocess.run(["git", "add", "-A"], cwd=work, check=True, capture_output=True)
+    subprocess.run(
+        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", message], cwd=work, check=True
+    )
+
+
 @pytest.mark.slow
 def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     shared = require(REPO.parent / "shared")
@@ -48,6 +55,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     params["evaluate"].update(points=32)
     (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     subprocess.run(["git", "init", "-q"], cwd=work, check=True)
+    _commit(work, "fresh copy")  # as a clone has: dvclive reads the revision
     result = subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
     metrics = json.loads((work / "metrics" / "fit_tracks.json").read_text())
@@ -87,10 +95,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert evaluated["held_out"]["overall"]["samples"] == 1
     assert "| overall | pokenet |" in (work / "reports" / "results.md").read_text()
     # Two runs that differ by their seed: dvc metrics diff shows the numbers that changed.
-    subprocess.run(["git", "add", "-A"], cwd=work, check=True, capture_output=True)
-    subprocess.run(
-        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "run 1"], cwd=work, check=True
-    )
+    _commit(work, "run 1")
     params["train"]["seed"] = 1
     (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True)

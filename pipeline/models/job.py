@@ -38,11 +38,16 @@ def run(
 ) -> None:
     """Train (from ``init``'s weights when given), save the checkpoint and its card."""
     from dvclive.live import Live
+    from scmrepo.exceptions import SCMError
 
     config = train_config(params, kind)
     model = build_model(kind, frames) if init is None else load_checkpoint(init)[0]
     start = time.perf_counter()
-    with Live(str(live_dir), dvcyaml=None, save_dvc_exp=False, report=None) as live:
+    try:
+        live = Live(str(live_dir), dvcyaml=None, save_dvc_exp=False, report=None)
+    except SCMError as error:  # dvclive reads the git revision, which an empty repository lacks
+        raise RuntimeError(f"dvclive cannot log to {live_dir}: {error}; make a first git commit") from error
+    with live:
         model, result = train(model, config, params["data"], params["data"], live, label=output.name)
     result.update(
         seconds=time.perf_counter() - start,
