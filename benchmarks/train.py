@@ -32,7 +32,7 @@ def loader_rate(data: str, config: TrainConfig, count: int) -> tuple[float, list
     samples = 0
     start = time.perf_counter()
     while len(made) < count:
-        for batch, _ in iterate_batches(batches(data, "train", config.batch_size, True, len(made))):
+        for batch in iterate_batches(batches(data, "train", config.batch_size, True, len(made))):
             batch = augment(take_points(batch, config.points, generator), config.augment, generator)
             made.append(batch)
             samples += batch.points.shape[0]

@@ -77,8 +77,8 @@ def _frames(encoder: PointNetEncoder, points: torch.Tensor) -> torch.Tensor:
 
 class Pokenet(nn.Module):
     """Pokenet: per-frame PointNet tokens (each frame's feature and its difference from frame
-    0's) plus a learnt time embedding, a transformer encoder
-    over the T frame tokens (or, for the ablation, a GRU), mean pooling, and MLP heads.
+    0's) plus a learnt time embedding, a transformer encoder over the T frame tokens (or, for
+    the ablation, a GRU), mean pooling, and MLP heads.
 
     Heads, per sample: the joint count (classes 1..K); per slot k (joints in manipulation
     order): the type (revolute / prismatic), the axis direction, a point on the axis, the

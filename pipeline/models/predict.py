@@ -24,8 +24,7 @@ def to_oksms(
     oksms = []
     for b in range(len(dof)):
         joints = []
-        slots = sorted(range(int(dof[b])), key=lambda k: (float(onsets[b, k]), k))
-        for k in slots:
+        for k in np.argsort(onsets[b, : int(dof[b])], kind="stable"):  # the predicted order
             kind = TYPES[int(types[b, k])]
             value = states[b, k] * (scale[b] if kind == "prismatic" else 1.0)
             direction = directions[b, k] if np.linalg.norm(directions[b, k]) > 0 else np.array([0, 0, 1.0])

@@ -72,7 +72,7 @@ def batches(root: str | Path, split: str, batch_size: int, shuffle: bool, seed: 
         batch_size=batch_size,
         shuffle=shuffle,
         seed=seed,
-        transform=lambda rows: {"batch": make_batch(rows), "rows": rows},
+        transform=make_batch,  # type: ignore[arg-type]
     )
 
 
@@ -83,10 +83,9 @@ def _split_or_none(root: str | Path | None, split: str, batch_size: int) -> Shar
     return batches(root, split, batch_size, False, 0)
 
 
-def iterate_batches(stream: ShardStream) -> Iterator[tuple[Batch, dict[str, Any]]]:
-    """(Batch, the shard rows it came from) for every batch of ``stream``."""
-    for item in torch.utils.data.DataLoader(stream, batch_size=None, num_workers=0):
-        yield item["batch"], item["rows"]
+def iterate_batches(stream: ShardStream) -> Iterator[Batch]:
+    """Every ``Batch`` of ``stream``, in order."""
+    yield from torch.utils.data.DataLoader(stream, batch_size=None, num_workers=0)
 
 
 def evaluate_loss(
@@ -98,7 +97,7 @@ def evaluate_loss(
     sums: dict[str, float] = {}
     count, angles = 0, []
     with torch.no_grad():
-        for batch, _ in iterate_batches(stream):
+        for batch in iterate_batches(stream):
             batch = take_points(batch, points, generator).to(device())
             prediction = model(batch.points)
             terms = loss_terms(prediction, batch)
@@ -151,7 +150,7 @@ def train(
         model.train()
         train_stream.set_epoch(epoch)
         running, seen = 0.0, 0
-        for batch, _ in iterate_batches(train_stream):
+        for batch in iterate_batches(train_stream):
             batch = augment(take_points(batch, config.points, generator), config.augment, generator)
             batch = batch.to(device())
             loss = total_loss(loss_terms(model(batch.points), batch), config.loss)
@@ -160,7 +159,7 @@ def train(
             nn.utils.clip_grad_norm_(model.parameters(), config.clip_norm)
             optimiser.step()
             schedule.step()
-            running, seen = running + float(loss), seen + 1
+            running, seen = running + float(loss.detach()), seen + 1
             progress.update(1)
             progress.set_postfix(epoch=epoch, loss=f"{running / seen:.3f}")
         record = {"epoch": float(epoch), "train_loss": running / max(seen, 1)}
