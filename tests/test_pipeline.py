@@ -105,3 +105,11 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     changed = json.loads(diff)
     pokenet = changed.get("metrics/evaluate/pokenet.json", {})
     assert any(key.endswith("direction_deg.axis_1.mean") for key in pokenet), sorted(changed)
+    # Seeded and deterministic: the first seed again gives the first run's numbers.
+    params["train"]["seed"] = 0
+    (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True)
+    same = subprocess.run(
+        ["dvc", "metrics", "diff", "--json"], cwd=work, capture_output=True, text=True, check=True
+    ).stdout
+    assert "metrics/evaluate/pokenet.json" not in json.loads(same or "{}"), same

@@ -7,6 +7,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import torch
+
 from pipeline.models.augment import AugmentConfig
 from pipeline.models.card import data_hashes, model_card, write_card
 from pipeline.models.losses import LossWeights
@@ -41,6 +43,7 @@ def run(
     from scmrepo.exceptions import SCMError
 
     config = train_config(params, kind)
+    torch.manual_seed(config.seed)  # the initial weights too: two runs give the same model
     model = build_model(kind, frames) if init is None else load_checkpoint(init)[0]
     start = time.perf_counter()
     try:

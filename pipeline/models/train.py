@@ -123,7 +123,9 @@ def train(
     label: str = "train",
 ) -> tuple[nn.Module, dict[str, Any]]:
     """Train ``model`` on ``train_root``'s train split; returns the model that did best on the
-    val split (on the training loss where there is no val split) and its history."""
+    val split (on the training loss where there is no val split) and its history. Seeds the
+    shuffle, augmentations and dropout; seed ``torch`` before building ``model`` for its
+    initial weights to repeat too (``job.run`` does)."""
     torch.manual_seed(config.seed)
     torch.use_deterministic_algorithms(True, warn_only=True)
     model.to(device())
