@@ -6,6 +6,7 @@ import json
 import shutil
 import subprocess
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -19,6 +20,17 @@ def _commit(work: Path, message: str) -> None:
     subprocess.run(
         ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", message], cwd=work, check=True
     )
+
+
+def _metrics_diff_after_seed(work: Path, params: dict[str, Any], seed: int) -> dict[str, Any]:
+    """``dvc metrics diff`` against the last commit after ``dvc repro`` with ``train.seed``."""
+    params["train"]["seed"] = seed
+    (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True)
+    diff = subprocess.run(
+        ["dvc", "metrics", "diff", "--json"], cwd=work, capture_output=True, text=True, check=True
+    ).stdout
+    return dict(json.loads(diff or "{}"))
 
 
 @pytest.mark.slow
@@ -96,20 +108,9 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert "| overall | pokenet |" in (work / "reports" / "results.md").read_text()
     # Two runs that differ by their seed: dvc metrics diff shows the numbers that changed.
     _commit(work, "run 1")
-    params["train"]["seed"] = 1
-    (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
-    subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True)
-    diff = subprocess.run(
-        ["dvc", "metrics", "diff", "--json"], cwd=work, capture_output=True, text=True, check=True
-    ).stdout
-    changed = json.loads(diff)
+    changed = _metrics_diff_after_seed(work, params, 1)
     pokenet = changed.get("metrics/evaluate/pokenet.json", {})
     assert any(key.endswith("direction_deg.axis_1.mean") for key in pokenet), sorted(changed)
     # Seeded and deterministic: the first seed again gives the first run's numbers.
-    params["train"]["seed"] = 0
-    (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
-    subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True)
-    same = subprocess.run(
-        ["dvc", "metrics", "diff", "--json"], cwd=work, capture_output=True, text=True, check=True
-    ).stdout
-    assert "metrics/evaluate/pokenet.json" not in json.loads(same or "{}"), same
+    same = _metrics_diff_after_seed(work, params, 0)
+    assert "metrics/evaluate/pokenet.json" not in same, same
