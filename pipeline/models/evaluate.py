@@ -44,8 +44,9 @@ class Evaluated:
     predicted: OKSM
     true: OKSM
     comparison: SampleComparison
-    points: np.ndarray
-    """(T, N, 3) the sample's points (camera frame), for pictures."""
+    points: np.ndarray | None
+    """(T, N, 3) the sample's points (camera frame), kept for the first ``keep_points``
+    samples of a set only (for pictures; a whole test set's clouds would fill the memory)."""
     intrinsics: np.ndarray
     """(3, 3) K of the sample's camera."""
 
@@ -67,11 +68,15 @@ def _groups(test_set: TestSet) -> Iterator[dict[str, Any]]:
 
 
 def evaluate(
-    predictor: nn.Module | str, test_set: TestSet, points: int = 256, batch_size: int = 32
+    predictor: nn.Module | str,
+    test_set: TestSet,
+    points: int = 256,
+    batch_size: int = 32,
+    keep_points: int = 1,
 ) -> list[Evaluated]:
     """Predict every sample of ``test_set`` with a model, or with ``"analytic"`` (the fit on
     the true segmentation), and compare each prediction with the truth (slot pairing)."""
-    results = []
+    results: list[Evaluated] = []
     generator = torch.Generator().manual_seed(0)
     for group in _groups(test_set):
         for start in range(0, len(group["sample_id"]), batch_size):
@@ -102,7 +107,7 @@ def evaluate(
                         p,
                         t,
                         compare(p, t),
-                        np.asarray(rows["points"][k]),
+                        np.asarray(rows["points"][k]) if len(results) < keep_points else None,
                         np.asarray(rows["camera_intrinsics"][k], np.float64),
                     )
                 )

@@ -112,10 +112,13 @@ def _axes(axis: Any, K: np.ndarray, oksm: OKSM, length: float, style: str, label
 
 def plot_prediction(sample: Evaluated, model: str, path: str | Path) -> None:
     """A sample's first and last clouds with the true (solid) and predicted (dashed) axes."""
+    if sample.points is None:
+        raise ValueError(f"{sample.sample_id}: its points were not kept (evaluate's keep_points)")
+    cloud = sample.points
     figure, axes = plt.subplots(1, 2, figsize=(9, 4))
-    length = 0.3 * float(np.ptp(sample.points[0], axis=0).max())
-    for axis, frame in zip(axes, (0, len(sample.points) - 1), strict=True):
-        pixels = project(sample.intrinsics, sample.points[frame].astype(np.float64))
+    length = 0.3 * float(np.ptp(cloud[0], axis=0).max())
+    for axis, frame in zip(axes, (0, len(cloud) - 1), strict=True):
+        pixels = project(sample.intrinsics, cloud[frame].astype(np.float64))
         axis.scatter(pixels[:, 0], pixels[:, 1], s=1, c="0.4", linewidths=0)
         _axes(axis, sample.intrinsics, sample.true, length, "-", "true")
         _axes(axis, sample.intrinsics, sample.predicted, length, "--", model)

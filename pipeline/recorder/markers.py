@@ -111,11 +111,13 @@ def place_markers(
     labels = articulation.moved_by(obj.order)
     poses = [articulation.link_poses(q) for q in configurations]
     scenes = [_occluders(obj, q) for q in configurations]
+    closed = articulation.link_poses(obj.closed_qpos())  # tabs stand out away from the middle
+    middle = obj.bounds()[0]
     markers: list[Marker] = []
     for label in range(len(obj.order) + 1):
         candidates = []
         for link in (name for name, k in labels.items() if k == label):
-            for spot in _link_spots(obj, link, size, tabs and label > 0):
+            for spot in _link_spots(obj, link, size, (closed, middle) if tabs and label > 0 else None):
                 spot.facing = np.array(
                     [
                         _seen(
@@ -147,16 +149,17 @@ class _Spot:
     facing: Array = field(default_factory=lambda: np.empty(0))
 
 
-def _link_spots(obj: SimObject, link: str, size: float, tabs: bool) -> list[_Spot]:
-    """Every face spot (and, with ``tabs``, tab spot) of a link's boxes, away from its handles."""
+def _link_spots(
+    obj: SimObject, link: str, size: float, tabs: tuple[dict[str, Array], Array] | None
+) -> list[_Spot]:
+    """Every face spot of a link's boxes, away from its handles; with ``tabs`` (the closed
+    link poses and the object's middle, which tell a panel's outward side), tab spots too."""
     visuals = obj.articulation.urdf.link_map[link].visuals
     handles = [
         (v.origin[:3, 3], np.asarray(v.geometry.box.size) / 2)
         for v in visuals
         if v.geometry.box is not None and "handle" in (v.name or "")
     ]
-    closed = obj.articulation.link_poses(obj.closed_qpos())
-    middle, _ = obj.bounds()
     spots = []
     for visual in visuals:
         if visual.geometry.box is None or "handle" in (visual.name or ""):
@@ -171,7 +174,8 @@ def _link_spots(obj: SimObject, link: str, size: float, tabs: bool) -> list[_Spo
             for center, normal in _face_spots(box, origin, face, side):
                 if not any(np.all(np.abs(center - h) < 0.75 * side + half) for h, half in handles):
                     spots.append(_Spot(link, center, normal, side, tab=False))
-        if tabs:
+        if tabs is not None:
+            closed, middle = tabs
             thin = int(np.argmin(box))
             world_from_box = closed[link] @ origin
             outward = np.sign((world_from_box[:3, 3] - middle) @ world_from_box[:3, thin]) or 1.0
