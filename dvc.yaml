@@ -159,11 +159,29 @@ stages:
       - ${evaluate.metrics}:
           cache: false
 
+  plan:
+    cmd: python stages/plan.py
+    deps:
+      - stages/plan.py
+      - pipeline/planning
+      - ${plan.model}
+      - ${plan.data}
+    params:
+      - plan
+    outs:
+      - ${plan.pictures}
+      - ${plan.report}:
+          cache: false
+    metrics:
+      - ${plan.metrics}:
+          cache: false
+
 plots:
   - plots/fit_tracks/tracks.png
   - plots/sim/
   - plots/groundtruth/
   - plots/evaluate/
+  - plots/plan/
   - dvclive/train/pokenet/plots/metrics:
       x: step
   - dvclive/train/gru/plots/metrics:

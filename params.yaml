@@ -155,3 +155,23 @@ evaluate:
   metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares
   table: reports/results.md
   plots: plots/evaluate
+
+plan:
+  # Execution of predicted and true OKSMs by the paper's robot (Sawyer) in SAPIEN.
+  data: data/shards/sim        # its test split's procedural samples are the objects
+  model: models/sim/pokenet/model.pt
+  per_category: 2              # objects per category (first by sample id)
+  robot:
+    urdf: ../shared/realdata/robots/sawyer/sawyer.urdf
+    end_effector: right_gripper_tip
+    home: [0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161, 0.0, 0.0]  # first IK seed
+  step_deg: 1.0                # arc step of a revolute joint
+  step_m: 0.01                 # line step of a prismatic joint
+  target_deg: null             # opening of every revolute joint; null: the OKSM's demonstrated limit
+  target_m: null               # opening of every prismatic joint (m); null: demonstrated limit
+  success_share: 0.9           # share of the target opening that counts as opened
+  max_deviation: 0.03          # m, largest planned-vs-handle deviation of a success
+  pictures_per_joint: 6        # frames of one predicted execution per category
+  metrics: metrics/plan.json
+  report: reports/plan.md
+  pictures: plots/plan

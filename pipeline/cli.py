@@ -128,6 +128,46 @@ def _render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _predict(args: argparse.Namespace) -> int:
+    from pipeline.models.predict import predict
+    from pipeline.models.recording import recording_input
+    from pipeline.models.report import plot_oksm
+    from pipeline.models.train import load_checkpoint
+    from pipeline.oksm import save_json
+    from pipeline.recordings.formats import RecordingError
+
+    try:
+        model, _ = load_checkpoint(args.model)
+    except (ValueError, FileNotFoundError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    try:
+        sample = recording_input(args.recording, 12, 4 * args.points)
+    except RecordingError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    name = Path(args.recording).name.split(".")[0] or "recording"
+    oksm = predict(model, sample.points[None], [name], [args.category], ["prediction"], args.points)[0]
+    out = Path(args.out)
+    save_json(oksm, out / f"{name}.oksm.json")
+    plot_oksm(
+        sample.points,
+        sample.intrinsics,
+        oksm,
+        "predicted",
+        f"{name}: predicted axes (camera 1), numbered by manipulation order",
+        out / f"{name}.png",
+    )
+    print(f"{args.recording}: {sample.total_frames} stereo frames, {oksm.dof} joint(s) predicted")
+    for number, joint in enumerate(oksm.joints, start=1):
+        print(
+            f"  {number} {joint.type.value:9s} direction {np.round(joint.direction, 3).tolist()} "
+            f"through {np.round(joint.position, 3).tolist()} m"
+        )
+    print(f"OKSM: {out / f'{name}.oksm.json'}\npicture: {out / f'{name}.png'}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``oksm`` console command."""
     parser = argparse.ArgumentParser(prog="oksm", description="OKSM pipeline tools.")
@@ -153,6 +193,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     render.add_argument("--picture", type=Path, default=Path("render.png"))
     render.add_argument("--oksm", type=Path, help="also write the OKSM labels as JSON here")
     render.set_defaults(run=_render)
+    predict = commands.add_parser(
+        "predict", help="predict the OKSM of a recording (ROS 1 / ROS 2 bag, MCAP) with a model"
+    )
+    predict.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
+    predict.add_argument("--model", type=Path, default=Path("models/real/pokenet/model.pt"))
+    predict.add_argument("--out", type=Path, default=Path(), help="folder for the JSON and the PNG")
+    predict.add_argument("--points", type=int, default=256, help="points per frame the model sees")
+    predict.add_argument("--category", default="unknown", help="written into the OKSM (not used to predict)")
+    predict.set_defaults(run=_predict)
     args = parser.parse_args(argv)
     return int(args.run(args))
 

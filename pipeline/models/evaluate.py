@@ -13,9 +13,8 @@ from torch import nn
 
 from pipeline.evaluation.metrics import SampleComparison, compare
 from pipeline.models.analytic import analytic_oksm
-from pipeline.models.predict import to_oksms
-from pipeline.models.targets import make_batch, take_points
-from pipeline.models.train import COLUMNS, device
+from pipeline.models.predict import predict
+from pipeline.models.train import COLUMNS
 from pipeline.oksm import OKSM, oksm_from_dict
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -88,16 +87,14 @@ def evaluate(
                     for p, link, t in zip(rows["points"], rows["point_link"], truths, strict=True)
                 ]
             else:
-                tensors = {"points": torch.from_numpy(np.array(rows["points"])), "oksm": rows["oksm"]}
-                batch = take_points(make_batch(tensors), points, generator)
-                with torch.no_grad():
-                    prediction = predictor(batch.points.to(device()))
-                predicted = to_oksms(
-                    prediction,
-                    batch,
+                predicted = predict(
+                    predictor,
+                    np.array(rows["points"]),
                     [t.object_id for t in truths],
                     [t.category for t in truths],
                     [t.source for t in truths],
+                    points,
+                    generator,
                 )
             for k, (p, t) in enumerate(zip(predicted, truths, strict=True)):
                 results.append(

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import torch
+from torch import nn
 
 from pipeline.models.networks import Prediction
-from pipeline.models.targets import TYPES, Batch
+from pipeline.models.targets import TYPES, Batch, make_batch, take_points
 from pipeline.oksm import OKSM, Joint
 
 
@@ -39,3 +41,24 @@ def to_oksms(
             )
         oksms.append(OKSM(object_ids[b], categories[b], sources[b], frames, tuple(joints)))
     return oksms
+
+
+def predict(
+    model: nn.Module,
+    points: np.ndarray,
+    object_ids: list[str],
+    categories: list[str],
+    sources: list[str],
+    count: int = 256,
+    generator: torch.Generator | None = None,
+) -> list[OKSM]:
+    """OKSMs (camera frame) of point sequences ``points`` (B, T, N, 3), camera frame, metres:
+    ``count`` points per frame drawn from ``generator`` (seed 0 when None), the model in eval mode."""
+    tensor = torch.from_numpy(np.ascontiguousarray(points, np.float32))
+    batch = make_batch({"points": tensor, "oksm": [{"joints": []}] * len(tensor)})
+    batch = take_points(batch, count, generator or torch.Generator().manual_seed(0))
+    device = next(model.parameters()).device
+    model.eval()
+    with torch.no_grad():
+        prediction = model(batch.points.to(device))
+    return to_oksms(prediction, batch, object_ids, categories, sources)

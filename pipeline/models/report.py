@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from pipeline.io import atomic_path
 from pipeline.models.evaluate import Evaluated
 from pipeline.oksm import OKSM
 from pipeline.sim.pictures import project
@@ -110,27 +111,41 @@ def _axes(axis: Any, K: np.ndarray, oksm: OKSM, length: float, style: str, label
         axis.plot(line[:, 0], line[:, 1], style, color=colour, linewidth=2, label=f"{label} {number}")
 
 
-def plot_prediction(sample: Evaluated, model: str, path: str | Path) -> None:
-    """A sample's first and last clouds with the true (solid) and predicted (dashed) axes."""
-    if sample.points is None:
-        raise ValueError(f"{sample.sample_id}: its points were not kept (evaluate's keep_points)")
-    cloud = sample.points
+def plot_oksm(
+    cloud: np.ndarray,
+    K: np.ndarray,
+    predicted: OKSM,
+    label: str,
+    title: str,
+    path: str | Path,
+    true: OKSM | None = None,
+) -> None:
+    """A sequence's first and last clouds (camera frame) with the ``predicted`` axes (dashed)
+    and, when given, the ``true`` ones (solid), numbered by manipulation order."""
     figure, axes = plt.subplots(1, 2, figsize=(9, 4))
     length = 0.3 * float(np.ptp(cloud[0], axis=0).max())
     for axis, frame in zip(axes, (0, len(cloud) - 1), strict=True):
-        pixels = project(sample.intrinsics, cloud[frame].astype(np.float64))
+        pixels = project(K, cloud[frame].astype(np.float64))
         axis.scatter(pixels[:, 0], pixels[:, 1], s=1, c="0.4", linewidths=0)
-        _axes(axis, sample.intrinsics, sample.true, length, "-", "true")
-        _axes(axis, sample.intrinsics, sample.predicted, length, "--", model)
+        if true is not None:
+            _axes(axis, K, true, length, "-", "true")
+        _axes(axis, K, predicted, length, "--", label)
         axis.invert_yaxis()
         axis.set_aspect("equal")
         axis.set_title(f"frame {frame}", fontsize=9)
         axis.axis("off")
     axes[1].legend(fontsize=7, loc="lower right")
-    figure.suptitle(
-        f"{sample.sample_id} ({sample.category}): true axes solid, {model} dashed, numbered by order"
-    )
+    figure.suptitle(title)
     figure.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
+    with atomic_path(path) as temporary:
+        figure.savefig(temporary, format="png", dpi=110)
     plt.close(figure)
+
+
+def plot_prediction(sample: Evaluated, model: str, path: str | Path) -> None:
+    """A sample's first and last clouds with the true (solid) and predicted (dashed) axes."""
+    if sample.points is None:
+        raise ValueError(f"{sample.sample_id}: its points were not kept (evaluate's keep_points)")
+    title = f"{sample.sample_id} ({sample.category}): true axes solid, {model} dashed, numbered by order"
+    plot_oksm(sample.points, sample.intrinsics, sample.predicted, model, title, path, sample.true)

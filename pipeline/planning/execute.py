@@ -1,0 +1,422 @@
+"""Execution of planned paths by the arm on the true object in SAPIEN, with what it cost.
+
+The grasp is a constraint, as simulators commonly do it: once the gripper stands at the
+contact point, a 6-DoF spring drive (SAPIEN ``create_drive``) ties the gripper's tip to the
+handle where it stands, so that the handle follows the hand only as far as the true joint
+lets it. The arm's joints are driven to the IK solution of each waypoint. Before each joint
+the arm is put at the grasp configuration (no approach motion: the paths are what is
+measured), and the object's links do not collide with the arm.
+
+Per joint it measures: the opening the true joint reached against the target, IK failures,
+the largest distance between a planned waypoint and where the held point of the handle
+really is (the deviation), the largest spring force that deviation cost, and how far the
+plan leaves the path the true mechanism allows (geometry alone).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pipeline.geometry import invert, make_transform
+from pipeline.oksm import OKSM
+from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, plan
+from pipeline.planning.robot import IKSolver, RobotConfig, base_pose, load_robot
+from pipeline.sim.objects import SimObject
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ExecutionConfig:
+    """How the simulated execution runs and what counts as success."""
+
+    timestep: float = 1 / 250
+    """Physics step, seconds."""
+    steps_per_waypoint: int = 10
+    """Physics steps between two waypoints (a 1° or 1 cm step then takes 40 ms: 25°/s, 25 cm/s)."""
+    grasp_stiffness: float = 3000.0
+    """Grasp spring stiffness, N/m (translation)."""
+    grasp_damping: float = 60.0
+    """Grasp spring damping, N·s/m."""
+    grasp_turn_stiffness: float = 60.0
+    """Grasp spring stiffness in rotation, N·m/rad."""
+    joint_damping: float = 0.5
+    """Damping of the object's joints (the resistance a door or drawer puts up)."""
+    success_share: float = 0.9
+    """Share of the target opening that must be reached."""
+    max_deviation: float = 0.03
+    """Largest deviation, metres, between planned waypoints and the held point of the handle."""
+    max_joint_step: float = 0.3
+    """Largest arm joint change (rad) between waypoints; a bigger one is made by a regrasp."""
+    rolls_deg: tuple[float, ...] = (0.0, 90.0, 180.0, 270.0, 45.0, 135.0, 225.0, 315.0)
+    """Turns of the gripper about its approach axis tried at each grasp."""
+
+
+@dataclass
+class JointOutcome:
+    """How one joint's execution went."""
+
+    index: int
+    """Position in the planned order."""
+    joint: str
+    """The true URDF joint whose handle was held."""
+    type: str
+    """Planned joint type."""
+    target: float
+    """Planned opening, |state| at the path's end (rad or m)."""
+    reached: float = 0.0
+    """Opening the true joint reached, |change| of its value (rad or m)."""
+    waypoints: int = 0
+    """Waypoints of the path."""
+    ik_failures: int = 0
+    """Waypoints with no IK solution (the arm held its last target there)."""
+    deviation: float = 0.0
+    """Largest distance (m) between a planned waypoint and the held point of the handle."""
+    path_error: float = 0.0
+    """Largest distance (m) between a planned waypoint and the true mechanism's path."""
+    force: float = 0.0
+    """Largest grasp-spring force (N): what the deviation cost."""
+    regrasps: int = 0
+    """Times the hand let go and took the handle again to change the arm's branch."""
+    reason: str = ""
+    """Why it failed; empty on success."""
+
+    @property
+    def share(self) -> float:
+        """Reached opening as a share of the target."""
+        return self.reached / self.target if self.target > 0 else 0.0
+
+    @property
+    def success(self) -> bool:
+        """Whether this joint counts as opened."""
+        return not self.reason
+
+
+@dataclass
+class ExecutionResult:
+    """One object's execution of one plan."""
+
+    object_id: str
+    """Object."""
+    category: str
+    """Its category."""
+    joints: list[JointOutcome] = field(default_factory=list)
+    """Per planned joint."""
+    reachable: bool = True
+    """False where no base placement lets the arm reach every grasp."""
+    frames: list[NDArray[np.uint8]] = field(default_factory=list)
+    """Pictures of the execution (when asked for)."""
+
+    @property
+    def success(self) -> bool:
+        """Every planned joint opened."""
+        return self.reachable and bool(self.joints) and all(j.success for j in self.joints)
+
+
+def _sapien_pose(matrix: Array) -> Any:
+    import sapien
+
+    return sapien.Pose(np.asarray(matrix, np.float32))
+
+
+def _matrix(pose: Any) -> Array:
+    return np.asarray(pose.to_transformation_matrix(), np.float64)
+
+
+def _rolled(pose: Array, roll_deg: float) -> Array:
+    angle = math.radians(roll_deg)
+    turn = make_transform(
+        [[math.cos(angle), -math.sin(angle), 0], [math.sin(angle), math.cos(angle), 0], [0, 0, 1]], [0, 0, 0]
+    )
+    return np.asarray(pose, np.float64) @ turn
+
+
+class Execution:
+    """A SAPIEN scene holding the true object and the arm."""
+
+    def __init__(
+        self,
+        obj: SimObject,
+        robot: RobotConfig,
+        config: ExecutionConfig,
+        camera: tuple[int, int] | None = None,
+    ) -> None:
+        import sapien
+
+        self.obj, self.config, self.robot_config = obj, config, robot
+        self.scene = sapien.Scene()
+        self.scene.set_timestep(config.timestep)
+        self.scene.set_ambient_light([0.5, 0.5, 0.5])
+        self.scene.add_directional_light([0.3, 0.4, -1.0], [0.7, 0.7, 0.7])
+        loader = self.scene.create_urdf_loader()
+        loader.fix_root_link = True
+        self.object = loader.load(str(obj.urdf))
+        self.object_joints = {j.get_name(): j for j in self.object.get_active_joints()}
+        for joint in self.object_joints.values():
+            joint.set_drive_property(0.0, config.joint_damping)
+            joint.set_friction(0.0)
+        self.object_links = {link.get_name(): link for link in self.object.get_links()}
+        active = [j.get_name() for j in self.object.get_active_joints()]
+        closed = obj.closed_qpos()
+        self.object.set_qpos(
+            np.asarray([closed[obj.articulation.actuated.index(n)] for n in active], np.float32)
+        )
+        self.robot = load_robot(self.scene, robot)
+        self.arm_joints = self.robot.get_active_joints()
+        self.tip = next(link for link in self.robot.get_links() if link.get_name() == robot.end_effector)
+        for link in self.object.get_links():  # the grasp constraint is the only contact
+            for shape in link.get_collision_shapes():
+                shape.set_collision_groups([1, 1, 0b10, 0])
+        for link in self.robot.get_links():
+            for shape in link.get_collision_shapes():
+                groups = shape.get_collision_groups()
+                shape.set_collision_groups([groups[0], groups[1], groups[2] | 0b10, groups[3]])
+        self.camera = None
+        if camera is not None:
+            self._paint()
+            self.camera = self.scene.add_camera("view", camera[0], camera[1], math.radians(55), 0.05, 20.0)
+        self.ik = IKSolver(self.robot, robot)
+
+    def _paint(self) -> None:
+        """Colours for pictures (the URDFs carry none): a dark floor, the object's base in
+        grey, its moving links in blue, so that parts stand out from the background."""
+        import sapien
+
+        floor = self.scene.create_actor_builder()
+        low = min(
+            float(m.bounds[0][2]) for m in self.obj.articulation.world_meshes(self.obj.closed_qpos()).values()
+        )
+        floor.add_box_visual(
+            sapien.Pose([0.0, 0.0, low - 0.007]),
+            [20.0, 20.0, 0.005],
+            material=sapien.render.RenderMaterial(base_color=[0.32, 0.3, 0.28, 1.0]),
+        )
+        floor.build_kinematic(name="floor")
+        for link in self.object.get_links():
+            colour = [0.62, 0.6, 0.56, 1.0] if link.get_parent() is None else [0.35, 0.55, 0.8, 1.0]
+            for component in link.entity.components:
+                if isinstance(component, sapien.render.RenderBodyComponent):
+                    for shape in component.render_shapes:
+                        for part in shape.get_parts() if hasattr(shape, "get_parts") else [shape]:
+                            part.material.set_base_color(colour)
+
+    def joint_value(self, name: str) -> float:
+        """Current value of the object's joint ``name``."""
+        active = [j.get_name() for j in self.object.get_active_joints()]
+        return float(self.object.get_qpos()[active.index(name)])
+
+    def _path_score(self, path: JointPath, seeds: list[Array]) -> tuple[int, float, Array]:
+        """(IK failures on every tenth waypoint, roll, grasp seed) of the best roll and arm
+        branch for ``path`` from the current base; 100 failures stand for an unreachable grasp."""
+        sampled = [*path.poses[:: max(1, len(path.poses) // 10)], path.poses[-1]]
+        best: tuple[int, float, Array] | None = None
+        for seed in seeds:
+            for roll in self.config.rolls_deg:
+                poses = np.array([_rolled(p, roll) for p in sampled])
+                solutions, missed = self.ik.solve_path(poses, seed, restart=False)
+                score = missed + (100 if solutions[0] is None else 0)
+                if best is None or score < best[0]:
+                    best = (score, roll, seed if solutions[0] is None else solutions[0])
+                if score == 0:
+                    return best
+        assert best is not None
+        return best
+
+    def place(self, paths: list[JointPath]) -> tuple[bool, list[tuple[float, Array]]]:
+        """Stand the base where IK reaches the most waypoints; returns whether every grasp is
+        reachable there, and per path the gripper roll (deg) and the arm configuration at the
+        grasp that follow it best (the arm's branch: elbow and wrist up or down)."""
+        sweep = np.concatenate([path.positions for path in paths])  # whole sweeps, not just grasps
+        rng = np.random.default_rng(0)
+        limits = np.clip(self.robot.get_qlimits(), -np.pi, np.pi)
+        home = np.asarray(self.robot_config.home, np.float64)
+        seeds = [home] + [
+            rng.uniform(limits[:, 0], limits[:, 1]) * self.ik.arm_mask
+            for _ in range(self.robot_config.restarts)
+        ]
+        best: tuple[int, Array, list[tuple[float, Array]]] | None = None
+        candidates = [
+            (standoff, height, lateral)
+            for standoff in self.robot_config.standoffs
+            for height in self.robot_config.heights
+            for lateral in self.robot_config.lateral
+        ]
+        for standoff, height, lateral in candidates:
+            self.ik.world_from_base = base_pose(sweep, self.obj.front, standoff, height, lateral)
+            scores = [self._path_score(path, seeds[:1]) for path in paths]
+            failures = sum(score for score, _, _ in scores)
+            if best is None or failures < best[0]:
+                best = (failures, self.ik.world_from_base, [(roll, q) for _, roll, q in scores])
+            if failures == 0:
+                break
+        assert best is not None
+        if best[0]:  # no placement is clean from the home branch: try other branches there
+            self.ik.world_from_base = best[1]
+            scores = [self._path_score(path, seeds) for path in paths]
+            best = (sum(score for score, _, _ in scores), best[1], [(roll, q) for _, roll, q in scores])
+        self.ik.world_from_base = best[1]
+        self.robot.set_root_pose(_sapien_pose(best[1]))
+        return best[0] < 100, best[2]
+
+    def _grasp(self, handle: Any, anchor: Array | None = None) -> tuple[Any, Array]:
+        """Tie the gripper's tip to ``anchor`` (handle frame; None: where the tip is now) with
+        the grasp spring; returns the drive and the anchor."""
+        import sapien
+
+        if anchor is None:
+            anchor = invert(_matrix(handle.entity_pose)) @ _matrix(self.tip.entity_pose)
+        drive = self.scene.create_drive(self.tip, sapien.Pose(), handle, _sapien_pose(anchor))
+        for axis in ("x", "y", "z"):
+            getattr(drive, f"set_drive_property_{axis}")(
+                self.config.grasp_stiffness, self.config.grasp_damping
+            )
+        stiffness = self.config.grasp_turn_stiffness
+        drive.set_drive_property_slerp(stiffness, stiffness / 20)
+        return drive, anchor
+
+    def _drive_to(self, q: Array) -> None:
+        for joint, value in zip(self.arm_joints, q, strict=True):
+            joint.set_drive_target(float(value))
+
+    def run_joint(
+        self, path: JointPath, grip: tuple[float, Array], true_joint: str, true_axis: Any, frames: list[int]
+    ) -> tuple[JointOutcome, list[NDArray[np.uint8]]]:
+        """Grasp, follow ``path`` (gripper turned by ``grip``'s roll, the arm seeded by its
+        configuration), release; measured against the true joint ``true_joint`` (its OKSM
+        joint ``true_axis`` for the path error)."""
+        config = self.config
+        target = abs(path.target)
+        outcome = JointOutcome(
+            path.index, true_joint, path.joint.type.value, target, waypoints=len(path.poses)
+        )
+        pictures: list[NDArray[np.uint8]] = []
+        roll, seed = grip
+        poses = np.array([_rolled(p, roll) for p in path.poses])
+        q = self.ik.solve(poses[0], seed)
+        if q is None:
+            outcome.reason = "unreachable: no IK solution at the grasp"
+            return outcome, pictures
+        self.robot.set_qpos(q.astype(np.float32))
+        self.robot.set_qvel(np.zeros(len(q), np.float32))
+        self._drive_to(q)
+        contact = self.obj.operations[[op.joint for op in self.obj.operations].index(true_joint)].contact
+        handle = self.object_links[contact.link]
+        tip_pose = _matrix(self.tip.entity_pose)
+        drive, held_in_handle = self._grasp(handle)  # the point the hand takes, handle frame
+        start_value = self.joint_value(true_joint)
+        if true_axis is not None:
+            outcome.path_error = float(
+                distance_to_true_path(path.positions, true_axis, tip_pose[:3, 3]).max()
+            )
+        current = q
+        for k, pose in enumerate(poses):
+            solution = self.ik.solve(pose, current) if k else current
+            if solution is None or float(np.abs(solution - current).max()) > config.max_joint_step:
+                # this arm branch ends here: another may go on, after letting go, moving the
+                # arm over and taking the same point of the handle again (a regrasp)
+                other = self.ik.solve_near(pose, current)
+                if other is not None and float(np.abs(other - current).max()) > config.max_joint_step:
+                    handle.entity.remove_component(drive)
+                    self.object.set_qvel(np.zeros(self.object.dof, np.float32))  # let go: it stops
+                    self.robot.set_qpos(other.astype(np.float32))
+                    self.robot.set_qvel(np.zeros(len(other), np.float32))
+                    self._drive_to(other)
+                    drive, _ = self._grasp(handle, held_in_handle)  # the same point, pulled to the hand
+                    outcome.regrasps += 1
+                solution = other
+            if solution is None:
+                outcome.ik_failures += 1
+            else:
+                current = solution
+            self._drive_to(current)
+            for _ in range(config.steps_per_waypoint):
+                self.scene.step()
+            handle_pose = _matrix(handle.entity_pose)
+            held = (handle_pose @ held_in_handle)[:3, 3]
+            tip = _matrix(self.tip.entity_pose)[:3, 3]
+            outcome.deviation = max(outcome.deviation, float(np.linalg.norm(pose[:3, 3] - held)))
+            stretch = float(np.linalg.norm(tip - held))
+            outcome.force = max(outcome.force, config.grasp_stiffness * stretch)
+            if k in frames:
+                pictures.append(self.picture())
+        outcome.reached = abs(self.joint_value(true_joint) - start_value)
+        handle.entity.remove_component(drive)
+        for _ in range(config.steps_per_waypoint):
+            self.scene.step()
+        if outcome.share < config.success_share:
+            outcome.reason = f"opened {100 * outcome.share:.0f}% of the target"
+        elif outcome.deviation > config.max_deviation:
+            outcome.reason = f"deviation {100 * outcome.deviation:.1f} cm over the threshold"
+        return outcome, pictures
+
+    def look(self) -> None:
+        """Point the picture camera at the object and the arm from the side."""
+        if self.camera is None:
+            return
+        from pipeline.sim.camera import look_at
+        from pipeline.sim.render.sapien_renderer import OPENCV_FROM_SAPIEN
+
+        centre, radius = self.obj.bounds()
+        base = self.ik.world_from_base[:3, 3]
+        middle = (centre + base) / 2
+        forward = base - centre
+        side = np.cross([0.0, 0.0, 1.0], forward)
+        side /= max(float(np.linalg.norm(side)), 1e-9)
+        distance = 1.2 * (float(np.linalg.norm(forward)) / 2 + radius) + 0.8
+        eye = middle + side * distance + np.array([0.0, 0.0, 0.5 * radius + 0.4]) + forward * 0.3
+        pose = look_at(eye, middle)
+        pose[:3, :3] = pose[:3, :3] @ OPENCV_FROM_SAPIEN
+        self.camera.entity.set_pose(_sapien_pose(pose))
+
+    def picture(self) -> NDArray[np.uint8]:
+        """The picture camera's colour image."""
+        assert self.camera is not None
+        self.scene.update_render()
+        self.camera.take_picture()
+        colour = self.camera.get_picture("Color")[..., :3]
+        return (np.clip(colour, 0, 1) * 255 + 0.5).astype(np.uint8)
+
+
+def execute(
+    obj: SimObject,
+    planned: OKSM,
+    grasps: list[Array],
+    truth: OKSM,
+    robot: RobotConfig,
+    paths_config: PathConfig,
+    config: ExecutionConfig,
+    pictures: int = 0,
+) -> ExecutionResult:
+    """Plan ``planned`` (world frame) from ``grasps`` and run it with the arm on the true
+    ``obj``; planned joint k works the handle of ``obj``'s k-th operated joint (``truth`` is
+    that object's true OKSM, world frame, for the path error). ``pictures`` > 0 keeps that
+    many pictures per joint (needs a working renderer)."""
+    paths = plan(planned, grasps, paths_config)
+    result = ExecutionResult(obj.object_id, obj.category)
+    execution = Execution(obj, robot, config, (480, 360) if pictures else None)
+    result.reachable, grips = execution.place(paths)
+    execution.look()
+    if pictures:
+        result.frames.append(execution.picture())
+    for path, grip in zip(paths, grips, strict=True):
+        if path.index >= len(obj.operations):
+            result.joints.append(
+                JointOutcome(path.index, "", path.joint.type.value, abs(path.target), reason="no such handle")
+            )
+            continue
+        true_joint = obj.operations[path.index].joint
+        true_axis = truth.joints[path.index] if path.index < truth.dof else None
+        frames = (
+            set(np.linspace(1, len(path.poses) - 1, pictures).round().astype(int).tolist())
+            if pictures
+            else set()
+        )
+        outcome, images = execution.run_joint(path, grip, true_joint, true_axis, sorted(frames))
+        result.joints.append(outcome)
+        result.frames += images
+    return result

@@ -1,0 +1,175 @@
+"""Planning trials on test samples: for each sample's object, execute the predicted OKSM and the
+true one (the upper bound) with the arm, and summarise success per category.
+
+The contact points are the user's input (where to take each part, in the order to operate
+them): the true handles of the sample's object, in its manipulation order. Planned joint k
+works handle k; a prediction with fewer joints leaves the rest unopened, one with more has
+joints with no handle (both count against it).
+"""
+
+from __future__ import annotations
+
+import logging
+import tempfile
+from collections import defaultdict
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pipeline.oksm import OKSM, oksm_from_dict
+from pipeline.planning.execute import ExecutionConfig, ExecutionResult, JointOutcome, execute
+from pipeline.planning.paths import PathConfig, transform_oksm
+from pipeline.planning.robot import RobotConfig
+from pipeline.sim import procedural
+
+log = logging.getLogger(__name__)
+#: The plans each object is executed with.
+PLANS = ("predicted", "true")
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """Everything a planning trial needs."""
+
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    """The arm."""
+    paths: PathConfig = field(default_factory=PathConfig)
+    """Path steps and targets."""
+    execution: ExecutionConfig = field(default_factory=ExecutionConfig)
+    """Simulation and success thresholds."""
+    pictures: int = 0
+    """Pictures per joint of the first execution of each category (0: none)."""
+
+
+@dataclass
+class Trial:
+    """One object executed with one plan."""
+
+    sample_id: str
+    """The test sample."""
+    plan: str
+    """``predicted`` or ``true``."""
+    result: ExecutionResult
+    """What happened."""
+    missing: int = 0
+    """True joints the plan has no joint for (left unopened)."""
+
+    @property
+    def success(self) -> bool:
+        """Every true joint opened (and no planned joint failed)."""
+        return self.result.success and self.missing == 0
+
+
+def run_trials(
+    rows: Iterable[dict[str, Any]], predicted: dict[str, OKSM], config: TrialConfig
+) -> list[Trial]:
+    """Execute ``predicted[sample_id]`` (camera frame) and each row's true OKSM on the row's
+    procedural object (rebuilt from its category and seed)."""
+    trials: list[Trial] = []
+    pictured: set[str] = set()
+    with tempfile.TemporaryDirectory(prefix="oksm-plan-") as workdir:
+        for row in rows:
+            if row["source"] != "procedural":
+                continue  # PartNet objects: not executed (their handles are not annotated)
+            obj = procedural.generate(str(row["category"]), int(row["seed"]), Path(workdir))
+            world_from_camera = np.asarray(row["camera_pose"], np.float64).reshape(4, 4)
+            truth = transform_oksm(oksm_from_dict(row["oksm"]), world_from_camera)
+            grasps = [joint.contact_pose for joint in truth.joints]
+            for plan_name in PLANS:
+                plan = (
+                    truth
+                    if plan_name == "true"
+                    else transform_oksm(predicted[row["sample_id"]], world_from_camera)
+                )
+                pictures = config.pictures if plan_name == "predicted" and obj.category not in pictured else 0
+                used = min(plan.dof, len(grasps))
+                extra = plan.dof - used
+                trimmed = OKSM(plan.object_id, plan.category, "prediction", plan.frames, plan.joints[:used])
+                result = execute(
+                    obj, trimmed, grasps[:used], truth, config.robot, config.paths, config.execution, pictures
+                )
+                result.joints += [
+                    JointOutcome(used + k, "", plan.joints[used + k].type.value, 0.0, reason="no such handle")
+                    for k in range(extra)
+                ]
+                trial = Trial(str(row["sample_id"]), plan_name, result, missing=len(grasps) - used)
+                trials.append(trial)
+                if pictures:
+                    pictured.add(obj.category)
+                log.info(
+                    "%s %s: %s (%s)",
+                    row["sample_id"],
+                    plan_name,
+                    "success" if trial.success else "failure",
+                    "; ".join(j.reason for j in result.joints if j.reason) or "every joint opened",
+                )
+    return trials
+
+
+def _rate(values: list[bool]) -> float:
+    return round(float(np.mean(values)), 4) if values else float("nan")
+
+
+def summarise(trials: list[Trial]) -> dict[str, Any]:
+    """Per plan: success rate overall and per category, and the execution measures."""
+    summary: dict[str, Any] = {}
+    for plan_name in PLANS:
+        chosen = [t for t in trials if t.plan == plan_name]
+        by_category: dict[str, list[bool]] = defaultdict(list)
+        for trial in chosen:
+            by_category[trial.result.category].append(trial.success)
+        joints = [j for t in chosen for j in t.result.joints if j.target > 0]
+        summary[plan_name] = {
+            "objects": len(chosen),
+            "success": _rate([t.success for t in chosen]),
+            "success_by_category": {name: _rate(v) for name, v in sorted(by_category.items())},
+            "unreachable": sum(not t.result.reachable for t in chosen),
+            "opening_share_mean": round(float(np.mean([j.share for j in joints])), 4) if joints else None,
+            "ik_failure_share": round(
+                sum(j.ik_failures for j in joints) / max(1, sum(j.waypoints for j in joints)), 4
+            ),
+            "deviation_cm_median": _median([100 * j.deviation for j in joints]),
+            "deviation_cm_max": _max([100 * j.deviation for j in joints]),
+            "path_error_cm_median": _median([100 * j.path_error for j in joints]),
+            "force_n_median": _median([j.force for j in joints]),
+            "force_n_max": _max([j.force for j in joints]),
+        }
+    return summary
+
+
+def _median(values: list[float]) -> float | None:
+    return round(float(np.median(values)), 3) if values else None
+
+
+def _max(values: list[float]) -> float | None:
+    return round(float(np.max(values)), 3) if values else None
+
+
+def report(trials: list[Trial]) -> str:
+    """A Markdown table: one line per object and plan, with why it failed."""
+    lines = [
+        "| sample | category | plan | result | opening reached | IK failures | deviation (cm) "
+        "| force (N) | why |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for trial in trials:
+        joints = trial.result.joints
+        reasons = [f"joint {j.index + 1}: {j.reason}" for j in joints if j.reason]
+        if trial.missing:
+            reasons.append(f"{trial.missing} true joint(s) not predicted")
+        if not trial.result.reachable:
+            reasons.insert(0, "the arm cannot reach every grasp from any placement tried")
+        lines.append(
+            f"| {trial.sample_id} | {trial.result.category} | {trial.plan} | "
+            f"{'success' if trial.success else 'failure'} | "
+            + ", ".join(f"{100 * j.share:.0f}%" for j in joints if j.target > 0)
+            + f" | {sum(j.ik_failures for j in joints)} | "
+            + ", ".join(f"{100 * j.deviation:.1f}" for j in joints if j.target > 0)
+            + " | "
+            + ", ".join(f"{j.force:.0f}" for j in joints if j.target > 0)
+            + f" | {'; '.join(reasons)} |"
+        )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,76 @@
+"""Execution by the Sawyer arm in SAPIEN: true OKSMs open their objects; a wrong axis does not."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from pipeline.oksm import OKSM, Joint
+from pipeline.planning.execute import ExecutionConfig, execute
+from pipeline.planning.paths import PathConfig
+from pipeline.planning.robot import RobotConfig
+from pipeline.sim import demonstration, procedural
+from pipeline.sim.labels import camera_oksm
+from pipeline.sim.procedural import CATEGORIES
+from tests.conftest import REALDATA, require
+from tests.sim.conftest import require_sapien
+
+SAWYER = REALDATA / "robots" / "sawyer" / "sawyer.urdf"
+
+
+@pytest.fixture
+def robot() -> RobotConfig:
+    require_sapien()
+    return RobotConfig(urdf=str(require(SAWYER)))
+
+
+def _truth(category: str, seed: int, workdir: Path):  # type: ignore[no-untyped-def]
+    obj = procedural.generate(category, seed, workdir)
+    demo = demonstration.plan(obj, 12, np.random.default_rng(seed), 0.4)
+    return obj, camera_oksm(obj, demo, np.eye(4))
+
+
+def test_true_oksms_open_the_objects(robot: RobotConfig, tmp_path: Path) -> None:
+    """Three objects of every category (21), executed from their true OKSMs: at least 95 %
+    open every joint to 90 % of the demonstrated opening, the hand within 3 cm of the plan."""
+    outcomes = []
+    for category in sorted(CATEGORIES):
+        for seed in range(3):
+            obj, truth = _truth(category, seed, tmp_path)
+            result = execute(
+                obj,
+                truth,
+                [j.contact_pose for j in truth.joints],
+                truth,
+                robot,
+                PathConfig(),
+                ExecutionConfig(),
+            )
+            outcomes.append(result)
+            for joint in result.joints:
+                assert joint.path_error < 1e-3  # a true plan is the mechanism's own path
+    successes = [r.success for r in outcomes]
+    failed = [(r.object_id, [j.reason for j in r.joints]) for r in outcomes if not r.success]
+    assert np.mean(successes) >= 0.95, failed
+    joints = [j for r in outcomes for j in r.joints]
+    assert np.median([j.deviation for j in joints]) < 0.005
+    assert np.median([j.share for j in joints]) > 0.98
+
+
+def test_a_wrong_axis_fails_and_costs_force(robot: RobotConfig, tmp_path: Path) -> None:
+    """A microwave door planned about an axis 25 degrees off: the door cannot follow the hand,
+    the opening falls short or the deviation passes the threshold, and the grasp pulls harder."""
+    obj, truth = _truth("microwave", 0, tmp_path)
+    door = truth.joints[0]
+    tilted = Rotation.from_rotvec(np.radians(25) * np.array([1.0, 0.0, 0.0])).apply(door.direction)
+    wrong = Joint(door.type, tilted, door.position, door.states, door.limits, door.contact_pose, door.link)
+    planned = OKSM(truth.object_id, truth.category, "prediction", truth.frames, (wrong,))
+    grasps = [door.contact_pose]
+    right = execute(obj, truth, grasps, truth, robot, PathConfig(), ExecutionConfig())
+    bad = execute(obj, planned, grasps, truth, robot, PathConfig(), ExecutionConfig())
+    assert right.success and not bad.success
+    assert bad.joints[0].path_error > 0.05
+    assert bad.joints[0].force > 5 * right.joints[0].force
