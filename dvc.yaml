@@ -99,6 +99,7 @@ stages:
     deps:
       - stages/shard_real.py
       - pipeline/groundtruth/samples.py
+      - pipeline/shards
       - ${shard_real.frames}
       - ${shard_real.groundtruth}
     params:
@@ -175,6 +176,23 @@ stages:
     metrics:
       - ${plan.metrics}:
           cache: false
+
+  readme:
+    cmd: python stages/readme.py
+    deps:
+      - stages/readme.py
+      - pipeline/models/readme.py
+      - ${readme.evaluate}
+      - ${readme.plan}
+      - ${readme.source_picture}
+    params:
+      - readme
+    outs:
+      - ${readme.picture}:
+          cache: false
+      - ${readme.readme}:
+          cache: false
+          persist: true  # the stage rewrites its results section only
 
 plots:
   - plots/fit_tracks/tracks.png

@@ -160,7 +160,7 @@ plan:
   # Execution of predicted and true OKSMs by the paper's robot (Sawyer) in SAPIEN.
   data: data/shards/sim        # its test split's procedural samples are the objects
   model: models/sim/pokenet/model.pt
-  per_category: 2              # objects per category (first by sample id)
+  per_category: 3              # objects per category (first by sample id)
   robot:
     urdf: ../shared/realdata/robots/sawyer/sawyer.urdf
     end_effector: right_gripper_tip
@@ -175,3 +175,13 @@ plan:
   metrics: metrics/plan.json
   report: reports/plan.md
   pictures: plots/plan
+
+readme:
+  # The README's results section, regenerated from this run's metrics.
+  readme: README.md
+  evaluate: metrics/evaluate   # <model>.json of the evaluate stage
+  models: [pokenet, pokenet_finetuned, gru, screwnet, analytic]
+  sets: [sim_test, held_out, partnet, recordings]
+  plan: metrics/plan.json
+  source_picture: plots/evaluate/sample_sim_test.png
+  picture: reports/sample.png  # kept in git, so the README shows it

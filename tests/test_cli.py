@@ -67,3 +67,35 @@ def test_render_draws_a_sample_and_writes_valid_labels(
 def test_render_refuses_an_unknown_object(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["render", "toaster"]) == 2
     assert "neither a category" in capsys.readouterr().err
+
+
+def test_predict_a_recording_and_refuse_a_broken_one(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``oksm predict`` on a recording the recorder made (no truth read): a valid OKSM JSON,
+    a picture, and a cloud cut to the object; a truncated recording gets a clear error."""
+    from pipeline.models.networks import build_model
+    from pipeline.models.recording import recording_input
+    from pipeline.models.train import save_checkpoint
+    from pipeline.recorder.record import RecorderConfig, record_session
+    from pipeline.recorder.rig import RigConfig
+    from tests.sim.conftest import require_sapien
+
+    require_sapien()
+    config = RecorderConfig(rig=RigConfig(rate_hz=8.0), calibration_views=3)
+    record_session(tmp_path / "s", "microwave", 3, "mcap", config, tmp_path / "truth.json")
+    recording = tmp_path / "s" / "demo.mcap"
+    model = tmp_path / "model.pt"
+    save_checkpoint(build_model("pokenet", 12), "pokenet", 12, model, {})
+    out = tmp_path / "out"
+    assert main(["predict", str(recording), "--model", str(model), "--out", str(out)]) == 0
+    assert main(["validate", str(out / "demo.oksm.json")]) == 0
+    assert (out / "demo.png").stat().st_size > 10_000
+    assert "joint(s) predicted" in capsys.readouterr().out
+    cloud = recording_input(recording).points
+    assert cloud.shape == (12, 1024, 3)
+    assert float((cloud[0].max(axis=0) - cloud[0].min(axis=0)).max()) < 1.2  # the object, not the room
+    broken = tmp_path / "broken.mcap"
+    broken.write_bytes(recording.read_bytes()[: recording.stat().st_size // 3])
+    assert main(["predict", str(broken), "--model", str(model), "--out", str(out)]) == 1
+    assert "broken.mcap" in capsys.readouterr().err

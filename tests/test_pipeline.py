@@ -65,6 +65,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     params["train"].update(tiny)
     params["finetune"].update(tiny)
     params["evaluate"].update(points=32)
+    params["plan"].update(per_category=1, pictures_per_joint=2)
     (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     subprocess.run(["git", "init", "-q"], cwd=work, check=True)
     _commit(work, "fresh copy")  # as a clone has: dvclive reads the revision
@@ -114,3 +115,29 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     # Seeded and deterministic: the first seed again gives the first run's numbers.
     same = _metrics_diff_after_seed(work, params, 0)
     assert "metrics/evaluate/pokenet.json" not in same, same
+    # The plan stage: predicted and true OKSMs executed by the arm, pictures per category.
+    planned = json.loads((work / "metrics" / "plan.json").read_text())
+    assert planned["true"]["objects"] == 2 and planned["true"]["success"] >= 0.5
+    assert set(planned["predicted"]["success_by_category"]) == {"microwave", "furniture"}
+    assert (work / "plots" / "plan" / "microwave" / "strip.png").stat().st_size > 5_000
+    # Publishing: push to a local remote, then dvc get and dvc import of the shards.
+    remote = tmp_path / "remote"
+    subprocess.run(["dvc", "remote", "modify", "local", "url", str(remote)], cwd=work, check=True)
+    subprocess.run(["dvc", "push", "-q"], cwd=work, check=True, capture_output=True)
+    _commit(work, "published")
+    got = tmp_path / "got"
+    subprocess.run(
+        ["dvc", "get", str(work), "data/shards/sim", "-o", str(got)], check=True, capture_output=True
+    )
+    assert DatasetInfo.read(got).samples == info.samples and "## Fields" in (got / "README.md").read_text()
+    user = tmp_path / "user"
+    user.mkdir()
+    subprocess.run(["git", "init", "-q"], cwd=user, check=True)
+    subprocess.run(["dvc", "init", "-q"], cwd=user, check=True)
+    subprocess.run(
+        ["dvc", "import", str(work), "data/shards/real", "-o", "real"],
+        cwd=user,
+        check=True,
+        capture_output=True,
+    )
+    assert DatasetInfo.read(user / "real").samples == 1 and (user / "real.dvc").is_file()

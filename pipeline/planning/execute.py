@@ -16,7 +16,7 @@ plan leaves the path the true mechanism allows (geometry alone).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from pipeline.geometry import invert, make_transform
 from pipeline.oksm import OKSM
+from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, plan
 from pipeline.planning.robot import IKSolver, RobotConfig, base_pose, load_robot
 from pipeline.sim.objects import SimObject
@@ -51,71 +52,12 @@ class ExecutionConfig:
     """Share of the target opening that must be reached."""
     max_deviation: float = 0.03
     """Largest deviation, metres, between planned waypoints and the held point of the handle."""
+    move_base: bool = True
+    """Where no one stand of the base serves every joint, move it to each joint's best stand."""
     max_joint_step: float = 0.3
     """Largest arm joint change (rad) between waypoints; a bigger one is made by a regrasp."""
     rolls_deg: tuple[float, ...] = (0.0, 90.0, 180.0, 270.0, 45.0, 135.0, 225.0, 315.0)
     """Turns of the gripper about its approach axis tried at each grasp."""
-
-
-@dataclass
-class JointOutcome:
-    """How one joint's execution went."""
-
-    index: int
-    """Position in the planned order."""
-    joint: str
-    """The true URDF joint whose handle was held."""
-    type: str
-    """Planned joint type."""
-    target: float
-    """Planned opening, |state| at the path's end (rad or m)."""
-    reached: float = 0.0
-    """Opening the true joint reached, |change| of its value (rad or m)."""
-    waypoints: int = 0
-    """Waypoints of the path."""
-    ik_failures: int = 0
-    """Waypoints with no IK solution (the arm held its last target there)."""
-    deviation: float = 0.0
-    """Largest distance (m) between a planned waypoint and the held point of the handle."""
-    path_error: float = 0.0
-    """Largest distance (m) between a planned waypoint and the true mechanism's path."""
-    force: float = 0.0
-    """Largest grasp-spring force (N): what the deviation cost."""
-    regrasps: int = 0
-    """Times the hand let go and took the handle again to change the arm's branch."""
-    reason: str = ""
-    """Why it failed; empty on success."""
-
-    @property
-    def share(self) -> float:
-        """Reached opening as a share of the target."""
-        return self.reached / self.target if self.target > 0 else 0.0
-
-    @property
-    def success(self) -> bool:
-        """Whether this joint counts as opened."""
-        return not self.reason
-
-
-@dataclass
-class ExecutionResult:
-    """One object's execution of one plan."""
-
-    object_id: str
-    """Object."""
-    category: str
-    """Its category."""
-    joints: list[JointOutcome] = field(default_factory=list)
-    """Per planned joint."""
-    reachable: bool = True
-    """False where no base placement lets the arm reach every grasp."""
-    frames: list[NDArray[np.uint8]] = field(default_factory=list)
-    """Pictures of the execution (when asked for)."""
-
-    @property
-    def success(self) -> bool:
-        """Every planned joint opened."""
-        return self.reachable and bool(self.joints) and all(j.success for j in self.joints)
 
 
 def _sapien_pose(matrix: Array) -> Any:
@@ -149,6 +91,7 @@ class Execution:
         import sapien
 
         self.obj, self.config, self.robot_config = obj, config, robot
+        sapien.render.set_log_level("error")  # the Sawyer's meshes warn on every load (harmless)
         self.scene = sapien.Scene()
         self.scene.set_timestep(config.timestep)
         self.scene.set_ambient_light([0.5, 0.5, 0.5])
@@ -227,10 +170,10 @@ class Execution:
         assert best is not None
         return best
 
-    def place(self, paths: list[JointPath]) -> tuple[bool, list[tuple[float, Array]]]:
-        """Stand the base where IK reaches the most waypoints; returns whether every grasp is
-        reachable there, and per path the gripper roll (deg) and the arm configuration at the
-        grasp that follow it best (the arm's branch: elbow and wrist up or down)."""
+    def place(self, paths: list[JointPath]) -> tuple[int, list[tuple[float, Array]]]:
+        """Stand the base where IK reaches the most waypoints; returns the sampled waypoints
+        missed there (100 per unreachable grasp), and per path the gripper roll (deg) and the
+        arm configuration at the grasp that follow it best (the arm's branch)."""
         sweep = np.concatenate([path.positions for path in paths])  # whole sweeps, not just grasps
         rng = np.random.default_rng(0)
         limits = np.clip(self.robot.get_qlimits(), -np.pi, np.pi)
@@ -261,7 +204,7 @@ class Execution:
             best = (sum(score for score, _, _ in scores), best[1], [(roll, q) for _, roll, q in scores])
         self.ik.world_from_base = best[1]
         self.robot.set_root_pose(_sapien_pose(best[1]))
-        return best[0] < 100, best[2]
+        return best[0], best[2]
 
     def _grasp(self, handle: Any, anchor: Array | None = None) -> tuple[Any, Array]:
         """Tie the gripper's tip to ``anchor`` (handle frame; None: where the tip is now) with
@@ -399,7 +342,10 @@ def execute(
     paths = plan(planned, grasps, paths_config)
     result = ExecutionResult(obj.object_id, obj.category)
     execution = Execution(obj, robot, config, (480, 360) if pictures else None)
-    result.reachable, grips = execution.place(paths)
+    missed, grips = execution.place(paths)
+    # no one stand serves every joint: the base moves to the best stand of each joint in turn
+    moving = missed > 0 and len(paths) > 1 and config.move_base
+    result.reachable = missed < 100 or moving
     execution.look()
     if pictures:
         result.frames.append(execution.picture())
@@ -409,6 +355,19 @@ def execute(
                 JointOutcome(path.index, "", path.joint.type.value, abs(path.target), reason="no such handle")
             )
             continue
+        if moving:
+            missed_here, (grip,) = execution.place([path])
+            if missed_here >= 100:
+                result.joints.append(
+                    JointOutcome(
+                        path.index,
+                        "",
+                        path.joint.type.value,
+                        abs(path.target),
+                        reason="unreachable: no stand",
+                    )
+                )
+                continue
         true_joint = obj.operations[path.index].joint
         true_axis = truth.joints[path.index] if path.index < truth.dof else None
         frames = (
@@ -417,6 +376,7 @@ def execute(
             else set()
         )
         outcome, images = execution.run_joint(path, grip, true_joint, true_axis, sorted(frames))
+        outcome.base_moved = moving
         result.joints.append(outcome)
         result.frames += images
     return result

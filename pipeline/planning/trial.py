@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from pipeline.oksm import OKSM, oksm_from_dict
-from pipeline.planning.execute import ExecutionConfig, ExecutionResult, JointOutcome, execute
+from pipeline.planning.execute import ExecutionConfig, execute
+from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import PathConfig, transform_oksm
 from pipeline.planning.robot import RobotConfig
 from pipeline.sim import procedural

@@ -11,6 +11,8 @@ from pipeline.io import atomic_write_text
 
 INFO_PATH = "meta/info.json"
 STATS_PATH = "meta/stats.json"
+#: The dataset card (Markdown), at the dataset folder's top.
+CARD_PATH = "README.md"
 #: Where a split's shards live inside the dataset folder.
 SHARD_TEMPLATE = "{split}/shard-{index:05d}.parquet"
 

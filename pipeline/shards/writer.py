@@ -25,7 +25,8 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from pipeline.shards.info import SHARD_TEMPLATE, STATS_PATH, DatasetInfo, SplitInfo
+from pipeline.shards.card import dataset_card
+from pipeline.shards.info import CARD_PATH, SHARD_TEMPLATE, STATS_PATH, DatasetInfo, SplitInfo
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.schema import META_PROVENANCE, field_shape, load_schema
 from pipeline.shards.stats import ColumnStats
@@ -251,6 +252,7 @@ class DatasetWriter:
             provenance=json.loads(self.provenance.to_json()),
         )
         info.write(self.staging)
+        (self.staging / CARD_PATH).write_text(dataset_card(info, self.table_schema))
         stats = {name: writer.stats.result() for name, writer in sorted(self.splits.items())}
         (self.staging / STATS_PATH).write_text(json.dumps(stats, indent=2) + "\n")
         old = self.root.with_name(f".{self.root.name}.old")

@@ -179,3 +179,26 @@ def test_bad_row_names_row_and_field(tmp_path: Path) -> None:
     ):
         writer.write_rows("train", rows)
     assert not (tmp_path / "d").exists()
+
+
+def test_three_loaders_and_the_card(dataset_root: Path) -> None:
+    """pandas, pyarrow.dataset and the package's PyTorch stream read the same rows; the card
+    beside the data names every field with its unit, the splits' counts and the licence."""
+    import pandas as pd
+    import pyarrow.dataset as ds
+
+    frame = pd.read_parquet(dataset_root / "train", columns=["sample_id", "points"])
+    table = ds.dataset(dataset_root / "train", format="parquet").to_table(columns=["sample_id", "points"])
+    stream = ShardStream(dataset_root, "train", columns=["sample_id", "points"])
+    streamed = {s["sample_id"]: s["points"] for s in stream}
+    assert sorted(frame["sample_id"]) == sorted(table.column("sample_id").to_pylist()) == sorted(streamed)
+    first = frame.iloc[0]
+    flat = np.asarray(first["points"], np.float32)
+    assert np.allclose(flat.reshape(12, 64, 3), streamed[first["sample_id"]].numpy())
+    card = (dataset_root / "README.md").read_text()
+    schema = load_schema("sequence")
+    for spec in schema.fields:
+        assert f"`{spec['name']}`" in card
+    assert "| points | float32[12, 64, 3] | m |" in card.replace("`", "")
+    assert "| train | 90 |" in card and "| val | 6 |" in card
+    assert "PartNet-Mobility" in card and "non-commercial" in card

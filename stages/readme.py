@@ -1,0 +1,37 @@
+"""DVC stage readme: the README's results section from the metrics of this run.
+
+Reads params ``readme``; writes the axis-1 errors of every model on every test set
+(``metrics/evaluate``), the planning success (``metrics/plan.json``) and a sample picture
+(copied to ``reports/sample.png``, which git keeps) between the README's results markers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+from pipeline.io import atomic_path, atomic_write_text
+from pipeline.models.readme import replace_section, results_section
+from pipeline.params import load_params
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--params", default="params.yaml")
+    args = parser.parse_args()
+    params = load_params(args.params, "readme")
+    evaluated = {
+        name: json.loads((Path(params["evaluate"]) / f"{name}.json").read_text()) for name in params["models"]
+    }
+    planned = json.loads(Path(params["plan"]).read_text())
+    with atomic_path(params["picture"]) as temporary:
+        shutil.copyfile(params["source_picture"], temporary)
+    section = results_section(evaluated, planned, list(params["sets"]), params["picture"])
+    readme = Path(params["readme"])
+    atomic_write_text(readme, replace_section(readme.read_text(), section))
+
+
+if __name__ == "__main__":
+    main()
