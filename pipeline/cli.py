@@ -147,7 +147,15 @@ def _predict(args: argparse.Namespace) -> int:
         print(f"error: {error}", file=sys.stderr)
         return 1
     name = Path(args.recording).name.split(".")[0] or "recording"
-    oksm = predict(model, sample.points[None], [name], [args.category], ["prediction"], args.points)[0]
+    oksm = predict(
+        model,
+        sample.points[None],
+        [name],
+        [args.category],
+        ["prediction"],
+        args.points,
+        camera_poses=sample.camera_pose[None],
+    )[0]
     out = Path(args.out)
     save_json(oksm, out / f"{name}.oksm.json")
     plot_oksm(

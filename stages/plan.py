@@ -62,7 +62,12 @@ def main() -> None:
     predicted = {}
     for row in rows:
         oksm = predict(
-            model, np.asarray(row["points"])[None], [str(row["sample_id"])], [row["category"]], ["prediction"]
+            model,
+            np.asarray(row["points"])[None],
+            [str(row["sample_id"])],
+            [row["category"]],
+            ["prediction"],
+            camera_poses=np.asarray(row["camera_pose"])[None],
         )
         predicted[str(row["sample_id"])] = oksm[0]
     robot = params["robot"]

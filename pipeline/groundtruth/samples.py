@@ -48,6 +48,29 @@ def object_cloud(points: Array, low: Array, high: Array, floor_threshold: float 
     return inside
 
 
+def floor_plane(cloud: Array, threshold: float = 0.012) -> Array | None:
+    """The floor: the dominant plane (open3d RANSAC) when it holds a fifth of the points and
+    faces camera y (cameras look at objects with little roll); (a, b, c, d) with the normal
+    pointing up (towards -y), or None."""
+    sparse = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cloud)).voxel_down_sample(0.01)
+    plane, inliers = sparse.segment_plane(threshold, 3, 300)
+    plane = np.asarray(plane, np.float64)
+    if len(inliers) < 0.2 * len(sparse.points) or abs(plane[1]) < 0.5:
+        return None
+    return -plane if plane[1] > 0 else plane
+
+
+def gravity_pose(up: Array) -> Array:
+    """A world_from_camera rotation (4x4, no translation) whose world z is ``up`` (camera
+    frame), world x the camera's x made horizontal."""
+    up = np.asarray(up, np.float64) / np.linalg.norm(up)
+    right = np.array([1.0, 0.0, 0.0]) - up * up[0]
+    right /= max(float(np.linalg.norm(right)), 1e-9)
+    pose = np.eye(4)
+    pose[:3, :3] = np.stack([right, np.cross(up, right), up])
+    return pose
+
+
 def subsample_oksm(oksm: OKSM, frames: NDArray[np.int64]) -> OKSM:
     """The OKSM on ``frames`` only, states relative to the first of them."""
     joints = []
@@ -83,6 +106,7 @@ def recording_sample(
         return None
     low, high = every.reshape(-1, 3).min(axis=0) - margin, every.reshape(-1, 3).max(axis=0) + margin
     chosen = np.linspace(0, len(depths) - 1, frames).round().astype(np.int64)
+    plane = floor_plane(backproject(depths[chosen[0]], K))  # gravity, for the model's input frame
     clouds = np.empty((frames, points, 3), np.float32)
     for k, index in enumerate(chosen):
         cloud = object_cloud(backproject(depths[index], K), low, high)
@@ -97,6 +121,6 @@ def recording_sample(
         "point_link": np.full((frames, points), -1, np.int16),
         "camera_intrinsics": K.astype(np.float32),
         "image_size": np.array([width, height], np.int32),
-        "camera_pose": np.eye(4, dtype=np.float32),
+        "camera_pose": (gravity_pose(plane[:3]) if plane is not None else np.eye(4)).astype(np.float32),
         "oksm": oksm_to_dict(labels),
     }, chosen

@@ -1,5 +1,6 @@
 """Augmentations that keep the labels true: jitter, point dropout, and a turn about the
-camera's vertical axis applied to the points and to the axes alike."""
+vertical (z of the gravity-aligned input frame, see ``targets``) applied to the points and to
+the axes alike."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ class AugmentConfig:
     dropout: float = 0.1
     """Largest share of points per frame replaced by copies of kept ones."""
     rotate_deg: float = 20.0
-    """Largest turn about the camera's y axis (vertical in the image), degrees."""
+    """Largest turn about the vertical (the input frame's z), degrees."""
 
 
 def augment(batch: Batch, config: AugmentConfig, generator: torch.Generator) -> Batch:
@@ -30,9 +31,9 @@ def augment(batch: Batch, config: AugmentConfig, generator: torch.Generator) -> 
     angle = (torch.rand(B, generator=generator) * 2 - 1) * math.radians(config.rotate_deg)
     cos, sin = torch.cos(angle), torch.sin(angle)
     rotation = torch.zeros(B, 3, 3)
-    rotation[:, 0, 0], rotation[:, 0, 2] = cos, sin
-    rotation[:, 1, 1] = 1.0
-    rotation[:, 2, 0], rotation[:, 2, 2] = -sin, cos
+    rotation[:, 0, 0], rotation[:, 0, 1] = cos, -sin
+    rotation[:, 1, 0], rotation[:, 1, 1] = sin, cos
+    rotation[:, 2, 2] = 1.0
     turned = torch.einsum("bij,btnj->btni", rotation, points)
     turned = turned + torch.randn(turned.shape, generator=generator) * config.jitter
     if config.dropout > 0:

@@ -95,6 +95,7 @@ def evaluate(
                     [t.source for t in truths],
                     points,
                     generator,
+                    np.array(rows["camera_pose"]),
                 )
             for k, (p, t) in enumerate(zip(predicted, truths, strict=True)):
                 results.append(

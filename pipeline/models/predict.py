@@ -22,6 +22,7 @@ def to_oksms(
     states = prediction.states.detach().cpu().double().numpy()
     onsets = prediction.onsets.detach().cpu().numpy()
     center, scale = batch.center.cpu().double().numpy(), batch.scale.cpu().double().numpy()
+    rotation = batch.rotation.cpu().double().numpy()  # canonical_from_camera
     frames = states.shape[-1]
     oksms = []
     for b in range(len(dof)):
@@ -33,8 +34,8 @@ def to_oksms(
             joints.append(
                 Joint.with_unit_direction(
                     type=kind,
-                    direction=direction,
-                    position=center[b] + scale[b] * positions[b, k],
+                    direction=rotation[b].T @ direction,
+                    position=rotation[b].T @ (center[b] + scale[b] * positions[b, k]),
                     states=value,
                     limits=(float(value.min()), float(value.max())),
                 )
@@ -51,11 +52,16 @@ def predict(
     sources: list[str],
     count: int = 256,
     generator: torch.Generator | None = None,
+    camera_poses: np.ndarray | None = None,
 ) -> list[OKSM]:
     """OKSMs (camera frame) of point sequences ``points`` (B, T, N, 3), camera frame, metres:
-    ``count`` points per frame drawn from ``generator`` (seed 0 when None), the model in eval mode."""
+    ``count`` points per frame drawn from ``generator`` (seed 0 when None), the model in eval
+    mode; ``camera_poses`` (B, 4, 4) give gravity (world z up; None: the camera's -y is up)."""
     tensor = torch.from_numpy(np.ascontiguousarray(points, np.float32))
-    batch = make_batch({"points": tensor, "oksm": [{"joints": []}] * len(tensor)})
+    rows: dict[str, object] = {"points": tensor, "oksm": [{"joints": []}] * len(tensor)}
+    if camera_poses is not None:
+        rows["camera_pose"] = np.asarray(camera_poses)
+    batch = make_batch(rows)
     batch = take_points(batch, count, generator or torch.Generator().manual_seed(0))
     device = next(model.parameters()).device
     model.eval()

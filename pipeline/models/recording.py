@@ -18,7 +18,7 @@ import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
 
-from pipeline.groundtruth.samples import backproject
+from pipeline.groundtruth.samples import backproject, floor_plane, gravity_pose
 from pipeline.recordings.formats import Recording, RecordingError
 from pipeline.recordings.ingest import IngestConfig, ingest_recording
 from pipeline.sim.sampling import farthest_point_sample
@@ -38,6 +38,9 @@ class RecordingInput:
     """Which stereo frames of the recording were used."""
     total_frames: int
     """Stereo frames in the recording."""
+    camera_pose: NDArray[np.float64]
+    """(4, 4) a gravity-aligned world_from_camera (rotation only) from the floor, identity
+    when no floor was found (the model then takes the camera's -y as up)."""
 
 
 def camera1_depths(
@@ -56,18 +59,6 @@ def camera1_depths(
     recording = Recording(path)
     ingest_recording(recording, config or IngestConfig(), keep, Path(path).name)
     return depths, intrinsics[0]
-
-
-def floor_plane(cloud: Array, threshold: float = 0.012) -> Array | None:
-    """The floor: the dominant plane (open3d RANSAC) when it holds a fifth of the points and
-    faces camera y (cameras look at objects with little roll); (a, b, c, d) with the normal
-    pointing up (towards -y), or None."""
-    sparse = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cloud)).voxel_down_sample(0.01)
-    plane, inliers = sparse.segment_plane(threshold, 3, 300)
-    plane = np.asarray(plane, np.float64)
-    if len(inliers) < 0.2 * len(sparse.points) or abs(plane[1]) < 0.5:
-        return None
-    return -plane if plane[1] > 0 else plane
 
 
 def above_floor(cloud: Array, plane: Array | None, clearance: float = 0.015) -> Array:
@@ -123,4 +114,5 @@ def recording_input(
         if len(xyz) < 50:
             raise RecordingError(source, f"frame {index}: only {len(xyz)} object points")
         cloud[k], _ = farthest_point_sample(xyz, np.zeros(len(xyz), np.int16), points, rng)
-    return RecordingInput(cloud, K, chosen, len(depths))
+    pose = gravity_pose(plane[:3]) if plane is not None else np.eye(4)
+    return RecordingInput(cloud, K, chosen, len(depths), pose)

@@ -1,9 +1,13 @@
 """Sequence rows to model inputs and targets, in a frame normalised per sample.
 
-Input normalisation (documented choice): every sequence is centred on the centroid of its
-frame-0 points and scaled by their largest distance from it, so that objects from a laptop
-to a fridge fill the same unit ball. Directions and revolute states do not change; positions
-and prismatic states are scaled with the points, and predictions are mapped back.
+Input normalisation (documented choice): every sequence is turned into a gravity-aligned
+frame (z up, x the camera's right made horizontal: the camera's pitch and roll removed, its
+yaw kept), centred on the centroid of its frame-0 points and scaled by their largest
+distance from it, so that objects from a laptop to a fridge fill the same unit ball and
+vertical hinges are vertical whatever the camera's tilt. Gravity comes from the row's
+``camera_pose`` (world z up: the simulator's world; for recordings, the floor plane);
+without one, the camera's -y is taken as up. Directions and positions are turned alike,
+positions and prismatic states scaled, and predictions are mapped back to the camera frame.
 """
 
 from __future__ import annotations
@@ -29,6 +33,8 @@ class Batch:
     """(B, T, N, 3) points, normalised."""
     center: torch.Tensor
     """(B, 3) centroid of frame 0 (camera frame, metres)."""
+    rotation: torch.Tensor
+    """(B, 3, 3) gravity-aligned frame from camera frame (``canonical = rotation @ camera``)."""
     scale: torch.Tensor
     """(B,) radius of frame 0 about the centroid, metres."""
     mask: torch.Tensor
@@ -63,10 +69,32 @@ def onset(states: np.ndarray) -> float:
     return float(moving[0]) / max(len(states) - 1, 1) if moving.size else 1.0
 
 
+def gravity_frame(world_from_camera: np.ndarray | None) -> np.ndarray:
+    """(3, 3) rotation from the camera frame to a frame whose z is up (world z) and whose x is
+    the camera's x made horizontal; the camera's -y is up when no pose is known."""
+    up = np.array([0.0, -1.0, 0.0])
+    if world_from_camera is not None:
+        pose = np.asarray(world_from_camera, np.float64).reshape(4, 4)
+        if not np.allclose(pose[:3, :3], np.eye(3)):  # identity: a pose nobody knew
+            up = pose[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+    right = np.array([1.0, 0.0, 0.0]) - up * up[0]
+    if np.linalg.norm(right) < 1e-6:
+        right = np.array([0.0, 0.0, 1.0]) - up * up[2]
+    right /= np.linalg.norm(right)
+    return np.stack([right, np.cross(up, right), up])
+
+
 def make_batch(rows: dict[str, Any]) -> Batch:
-    """A ``Batch`` from a ShardStream batch (``points`` tensor and ``oksm`` dicts)."""
+    """A ``Batch`` from a ShardStream batch (``points`` tensor, ``oksm`` dicts and, when
+    present, ``camera_pose`` for gravity)."""
     points = rows["points"].to(torch.float32)
     B, T = points.shape[:2]
+    poses = rows.get("camera_pose")
+    rotation = torch.as_tensor(
+        np.stack([gravity_frame(None if poses is None else np.asarray(poses[b])) for b in range(B)]),
+        dtype=torch.float32,
+    )
+    points = torch.einsum("bij,btnj->btni", rotation, points)
     center = points[:, 0].mean(dim=1)
     scale = (points[:, 0] - center[:, None]).norm(dim=-1).amax(dim=1).clamp_min(1e-3)
     normalised = (points - center[:, None, None]) / scale[:, None, None, None]
@@ -81,19 +109,21 @@ def make_batch(rows: dict[str, Any]) -> Batch:
     for b, oksm in enumerate(rows["oksm"]):
         joints = list(oksm["joints"])[:SLOTS]
         dof[b] = max(len(joints), 1) - 1
+        turn = rotation[b].double()
         for k, joint in enumerate(joints):
             value = np.asarray(joint["states"], np.float64)
             prismatic = joint["type"] == "prismatic"
             mask[b, k] = 1.0
             types[b, k] = int(prismatic)
-            directions[b, k] = torch.as_tensor(np.asarray(joint["direction"], np.float64))
-            positions[b, k] = (
-                torch.as_tensor(np.asarray(joint["position"], np.float64)) - center[b]
-            ) / scale[b]
+            directions[b, k] = turn @ torch.as_tensor(np.asarray(joint["direction"], np.float64))
+            position = turn @ torch.as_tensor(np.asarray(joint["position"], np.float64))
+            positions[b, k] = (position - center[b]) / scale[b]
             states[b, k] = torch.as_tensor(value / float(scale[b]) if prismatic else value)
             onsets[b, k] = onset(value)
     link = rows.get("point_link")
-    return Batch(normalised, center, scale, mask, dof, types, directions, positions, states, onsets, link)
+    return Batch(
+        normalised, center, rotation, scale, mask, dof, types, directions, positions, states, onsets, link
+    )
 
 
 def take_points(batch: Batch, count: int, generator: torch.Generator) -> Batch:

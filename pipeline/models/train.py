@@ -27,7 +27,7 @@ from pipeline.shards.torch_dataset import ShardStream
 
 log = logging.getLogger(__name__)
 #: Columns a model reads from a ``sequence`` shard.
-COLUMNS = ["sample_id", "object_id", "category", "source", "points", "point_link", "oksm"]
+COLUMNS = ["sample_id", "object_id", "category", "source", "points", "point_link", "oksm", "camera_pose"]
 
 
 @dataclass(frozen=True)

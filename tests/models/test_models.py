@@ -81,8 +81,10 @@ def test_targets_are_normalised_and_masked() -> None:
     assert torch.allclose(batch.points[:, 0].mean(dim=1), torch.zeros(2, 3), atol=1e-5)
     assert torch.allclose(batch.points[:, 0].norm(dim=-1).amax(dim=1), torch.ones(2))
     first = rows["oksm"][0]["joints"][0]  # type: ignore[index]
-    expected = (torch.tensor(first["position"], dtype=torch.float32) - batch.center[0]) / batch.scale[0]
+    turned = batch.rotation[0] @ torch.tensor(first["position"], dtype=torch.float32)  # no pose: -y up
+    expected = (turned - batch.center[0]) / batch.scale[0]
     assert torch.allclose(batch.positions[0, 0], expected, atol=1e-5)
+    assert torch.allclose(batch.rotation[0] @ torch.tensor([0.0, -1.0, 0.0]), torch.tensor([0.0, 0.0, 1.0]))
 
 
 def _prediction(batch_size: int) -> Prediction:
@@ -179,8 +181,38 @@ def test_predictions_become_valid_oksms_in_metres() -> None:
     oksms = to_oksms(prediction, batch, ["a", "b"], ["box", "box"], ["procedural"] * 2)
     assert [o.dof for o in oksms] == [1, 2]
     true = make_batch(_rows(2))
-    expected = true.center[1] + true.scale[1] * true.positions[1, 0]
+    expected = true.rotation[1].T @ (true.center[1] + true.scale[1] * true.positions[1, 0])
     assert np.allclose(
         oksms[1].joints[1].position, expected.double().numpy(), atol=1e-5
     )  # slot 1 moved second
     assert all(abs(np.linalg.norm(j.direction) - 1) < 1e-9 for o in oksms for j in o.joints)
+
+
+def test_the_gravity_frame_maps_labels_and_predictions_back() -> None:
+    """With a tilted camera (pose from a world whose z is up), the batch's inputs are in a
+    frame whose z is up, and a prediction equal to the targets maps back to the true OKSMs
+    in the camera frame."""
+    from pipeline.geometry import make_transform
+    from pipeline.models.targets import gravity_frame
+    from scipy.spatial.transform import Rotation
+
+    rows = _rows(3)
+    tilt = Rotation.from_euler("xyz", [-110, 5, 30], degrees=True).as_matrix()  # camera looking down
+    rows["camera_pose"] = np.stack([make_transform(tilt, [0.0, 0.0, 1.0])] * 3)
+    batch = make_batch(rows)
+    frame = gravity_frame(rows["camera_pose"][0])
+    assert np.allclose(frame[2], tilt.T @ np.array([0.0, 0.0, 1.0]), atol=1e-6)  # z: world up
+    assert np.allclose(frame @ frame.T, np.eye(3), atol=1e-6)
+    prediction = Prediction(
+        dof_logits=torch.nn.functional.one_hot(batch.dof, SLOTS).float() * 10,
+        type_logits=torch.nn.functional.one_hot(batch.types, 2).float() * 10,
+        directions=batch.directions,
+        positions=batch.positions,
+        states=batch.states,
+        onsets=batch.onsets + torch.arange(SLOTS) * 1e-3,
+    )
+    back = to_oksms(prediction, batch, ["obj"] * 3, ["box"] * 3, ["prediction"] * 3)
+    for oksm, truth in zip(back, rows["oksm"], strict=True):  # type: ignore[call-overload]
+        for joint, true in zip(oksm.joints, truth["joints"], strict=True):
+            assert np.allclose(joint.direction, true["direction"], atol=1e-5)
+            assert np.allclose(joint.position, true["position"], atol=1e-4)
