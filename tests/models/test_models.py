@@ -8,12 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from scipy.spatial.transform import Rotation
 
+from pipeline.geometry import make_transform
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import Prediction, build_model
 from pipeline.models.predict import to_oksms
-from pipeline.models.targets import SLOTS, make_batch
+from pipeline.models.targets import SLOTS, gravity_frame, make_batch
 from pipeline.models.train import load_checkpoint, save_checkpoint
 from pipeline.oksm import OKSM, oksm_to_dict
 from tests.conftest import make_joint
@@ -192,10 +194,6 @@ def test_the_gravity_frame_maps_labels_and_predictions_back() -> None:
     """With a tilted camera (pose from a world whose z is up), the batch's inputs are in a
     frame whose z is up, and a prediction equal to the targets maps back to the true OKSMs
     in the camera frame."""
-    from pipeline.geometry import make_transform
-    from pipeline.models.targets import gravity_frame
-    from scipy.spatial.transform import Rotation
-
     rows = _rows(3)
     tilt = Rotation.from_euler("xyz", [-110, 5, 30], degrees=True).as_matrix()  # camera looking down
     rows["camera_pose"] = np.stack([make_transform(tilt, [0.0, 0.0, 1.0])] * 3)
