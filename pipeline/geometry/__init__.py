@@ -7,6 +7,7 @@ from pipeline.geometry.lines import (
     unit,
 )
 from pipeline.geometry.transforms import (
+    gravity_rotation,
     invert,
     make_transform,
     rigid_fit,
@@ -16,6 +17,7 @@ from pipeline.geometry.transforms import (
 
 __all__ = [
     "axis_angle_deg",
+    "gravity_rotation",
     "invert",
     "make_transform",
     "nearest_point_on_line",

@@ -26,6 +26,17 @@ def make_transform(rotation: Rotation | ArrayLike, translation: ArrayLike) -> Ar
     return out
 
 
+def gravity_rotation(up: ArrayLike) -> Array:
+    """(3, 3) rotation whose rows are a frame with z along ``up`` and x the old x made
+    perpendicular to it (old z where x is along ``up``): turns vectors into a gravity-aligned frame."""
+    z = unit(up)
+    x = np.array([1.0, 0.0, 0.0]) - z * z[0]
+    if np.linalg.norm(x) < 1e-6:
+        x = np.array([0.0, 0.0, 1.0]) - z * z[2]
+    x = unit(x)
+    return np.stack([x, np.cross(z, x), z])
+
+
 def invert(transform: ArrayLike) -> Array:
     """Inverse of rigid transforms (..., 4, 4)."""
     T = np.asarray(transform, dtype=np.float64)

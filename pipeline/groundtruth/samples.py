@@ -14,6 +14,7 @@ import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
 
+from pipeline.geometry import gravity_rotation
 from pipeline.oksm import OKSM, Joint, oksm_to_dict
 from pipeline.sim.sampling import farthest_point_sample
 
@@ -63,11 +64,8 @@ def floor_plane(cloud: Array, threshold: float = 0.012) -> Array | None:
 def gravity_pose(up: Array) -> Array:
     """A world_from_camera rotation (4x4, no translation) whose world z is ``up`` (camera
     frame), world x the camera's x made horizontal."""
-    up = np.asarray(up, np.float64) / np.linalg.norm(up)
-    right = np.array([1.0, 0.0, 0.0]) - up * up[0]
-    right /= max(float(np.linalg.norm(right)), 1e-9)
     pose = np.eye(4)
-    pose[:3, :3] = np.stack([right, np.cross(up, right), up])
+    pose[:3, :3] = gravity_rotation(up)
     return pose
 
 

@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 import torch
 
+from pipeline.geometry import gravity_rotation
+
 #: Joint slots per sample: joints beyond these are not predicted.
 SLOTS = 3
 #: Share of a joint's range it must pass for its motion to have started (onset target).
@@ -77,11 +79,7 @@ def gravity_frame(world_from_camera: np.ndarray | None) -> np.ndarray:
         pose = np.asarray(world_from_camera, np.float64).reshape(4, 4)
         if not np.allclose(pose[:3, :3], np.eye(3)):  # identity: a pose nobody knew
             up = pose[:3, :3].T @ np.array([0.0, 0.0, 1.0])
-    right = np.array([1.0, 0.0, 0.0]) - up * up[0]
-    if np.linalg.norm(right) < 1e-6:
-        right = np.array([0.0, 0.0, 1.0]) - up * up[2]
-    right /= np.linalg.norm(right)
-    return np.stack([right, np.cross(up, right), up])
+    return gravity_rotation(up)
 
 
 def make_batch(rows: dict[str, Any]) -> Batch:

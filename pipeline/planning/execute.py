@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
 
 from pipeline.geometry import invert, make_transform
 from pipeline.oksm import OKSM
@@ -71,10 +72,7 @@ def _matrix(pose: Any) -> Array:
 
 
 def _rolled(pose: Array, roll_deg: float) -> Array:
-    angle = math.radians(roll_deg)
-    turn = make_transform(
-        [[math.cos(angle), -math.sin(angle), 0], [math.sin(angle), math.cos(angle), 0], [0, 0, 1]], [0, 0, 0]
-    )
+    turn = make_transform(Rotation.from_euler("z", roll_deg, degrees=True), np.zeros(3))
     return np.asarray(pose, np.float64) @ turn
 
 
@@ -104,10 +102,10 @@ class Execution:
             joint.set_drive_property(0.0, config.joint_damping)
             joint.set_friction(0.0)
         self.object_links = {link.get_name(): link for link in self.object.get_links()}
-        active = [j.get_name() for j in self.object.get_active_joints()]
+        self.active = [j.get_name() for j in self.object.get_active_joints()]
         closed = obj.closed_qpos()
         self.object.set_qpos(
-            np.asarray([closed[obj.articulation.actuated.index(n)] for n in active], np.float32)
+            np.asarray([closed[obj.articulation.actuated.index(n)] for n in self.active], np.float32)
         )
         self.robot = load_robot(self.scene, robot)
         self.arm_joints = self.robot.get_active_joints()
@@ -150,8 +148,7 @@ class Execution:
 
     def joint_value(self, name: str) -> float:
         """Current value of the object's joint ``name``."""
-        active = [j.get_name() for j in self.object.get_active_joints()]
-        return float(self.object.get_qpos()[active.index(name)])
+        return float(self.object.get_qpos()[self.active.index(name)])
 
     def _path_score(self, path: JointPath, seeds: list[Array]) -> tuple[int, float, Array]:
         """(IK failures on every tenth waypoint, roll, grasp seed) of the best roll and arm
@@ -175,13 +172,7 @@ class Execution:
         missed there (100 per unreachable grasp), and per path the gripper roll (deg) and the
         arm configuration at the grasp that follow it best (the arm's branch)."""
         sweep = np.concatenate([path.positions for path in paths])  # whole sweeps, not just grasps
-        rng = np.random.default_rng(0)
-        limits = np.clip(self.robot.get_qlimits(), -np.pi, np.pi)
-        home = np.asarray(self.robot_config.home, np.float64)
-        seeds = [home] + [
-            rng.uniform(limits[:, 0], limits[:, 1]) * self.ik.arm_mask
-            for _ in range(self.robot_config.restarts)
-        ]
+        seeds = self.ik.seeds()
         best: tuple[int, Array, list[tuple[float, Array]]] | None = None
         candidates = [
             (standoff, height, lateral)

@@ -85,18 +85,22 @@ class IKSolver:
             return None
         return q
 
+    def seeds(self) -> list[Array]:
+        """The home pose, then ``restarts`` random arm configurations within the limits (seed 0)."""
+        rng = np.random.default_rng(0)
+        limits = np.clip(self.robot.get_qlimits(), -np.pi, np.pi)
+        randoms = [
+            rng.uniform(limits[:, 0], limits[:, 1]) * self.arm_mask for _ in range(self.config.restarts)
+        ]
+        return [np.asarray(self.config.home, np.float64), *randoms]
+
     def solve_near(self, world_pose: Array, previous: Array) -> Array | None:
         """IK seeded by ``previous``; where that fails, restarts from the home pose and from
         ``restarts`` random seeds (CLIK is local), keeping the solution nearest ``previous``."""
         q = self.solve(world_pose, previous)
         if q is not None or not self.config.restarts:
             return q
-        rng = np.random.default_rng(0)
-        limits = np.clip(self.robot.get_qlimits(), -np.pi, np.pi)
-        seeds = [np.asarray(self.config.home, np.float64)]
-        seeds += [
-            rng.uniform(limits[:, 0], limits[:, 1]) * self.arm_mask for _ in range(self.config.restarts)
-        ]
+        seeds = self.seeds()
         found = [s for s in (self.solve(world_pose, seed) for seed in seeds) if s is not None]
         return min(found, key=lambda s: float(np.abs(s - previous).max())) if found else None
 
