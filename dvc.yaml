@@ -114,6 +114,7 @@ stages:
       deps:
         - stages/train_sim.py
         - pipeline/models
+        - pipeline/geometry/front.py
         - ${train.data}
       params:
         - train
@@ -128,6 +129,7 @@ stages:
     deps:
       - stages/finetune.py
       - pipeline/models
+      - pipeline/geometry/front.py
       - ${finetune.init}
       - ${finetune.data}
     params:
@@ -143,6 +145,7 @@ stages:
     deps:
       - stages/evaluate.py
       - pipeline/models
+      - pipeline/geometry/front.py
       - pipeline/evaluation
       - ${train.output}/pokenet
       - ${train.output}/gru

@@ -100,7 +100,7 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 30                   # about 540 steps of 16: far from converged on 2 cores (see README)
+  epochs: 55                   # about 1000 steps of 16 (about 4.5 min per model on 2 cores)
   batch_size: 16
   points: 256                  # points per frame the model sees (a random subset of the shards' 1024)
   learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay
@@ -119,7 +119,7 @@ train:
   augment:
     jitter: 0.005              # point noise, share of the object's radius
     dropout: 0.1               # largest share of points per frame replaced by copies of others
-    rotate_deg: 20.0           # largest turn about the vertical (gravity-aligned input frame; labels turned too)
+    rotate_deg: 5.0            # largest turn about the vertical (the input frame's z; labels turned too): the front's own uncertainty
   output: models/sim           # models/sim/<model>/{model.pt, card.json, card.md}
   live: dvclive/train          # dvclive/train/<model>: curves for dvc plots
 
@@ -136,7 +136,7 @@ finetune:
   clip_norm: 1.0
   seed: 0
   loss: {direction: 1.0, position: 1.0, order: 1.0, dof: 1.0, state: 1.0, unit: 1.0, type: 1.0}
-  augment: {jitter: 0.005, dropout: 0.1, rotate_deg: 20.0}
+  augment: {jitter: 0.005, dropout: 0.1, rotate_deg: 5.0}
   output: models/real/pokenet
   live: dvclive/finetune
 

@@ -1,5 +1,5 @@
 """Augmentations that keep the labels true: jitter, point dropout, and a turn about the
-vertical (z of the gravity-aligned input frame, see ``targets``) applied to the points and to
+vertical (z of the object frame the inputs are in, see ``targets``) applied to the points and to
 the axes alike."""
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ class AugmentConfig:
     """Gaussian noise on every point, in normalised units (object radius = 1)."""
     dropout: float = 0.1
     """Largest share of points per frame replaced by copies of kept ones."""
-    rotate_deg: float = 20.0
-    """Largest turn about the vertical (the input frame's z), degrees."""
+    rotate_deg: float = 5.0
+    """Largest turn about the vertical (the input frame's z), degrees: the input frame's x is
+    the estimated front, so a few degrees cover the estimate's own error."""
 
 
 def augment(batch: Batch, config: AugmentConfig, generator: torch.Generator) -> Batch:

@@ -39,25 +39,25 @@ class Prediction:
 
 
 class PointNetEncoder(nn.Module):
-    """PointNet without transforms: a shared per-point MLP (with batch norm), then a max over
-    the points."""
+    """PointNet without transforms: a shared per-point MLP (linear layers on the points'
+    channels), a max over the points, then layer norm on the pooled feature. Normalising
+    once per cloud rather than per point (batch norm) trains as well on the normalised
+    inputs and makes a CPU step about twice as fast (``benchmarks/train.py``)."""
 
     def __init__(self, width: int = 256) -> None:
         super().__init__()
         self.mlp = nn.Sequential(
-            nn.Conv1d(6, 64, 1),
-            nn.BatchNorm1d(64),
+            nn.Linear(6, 64),
             nn.ReLU(),
-            nn.Conv1d(64, 128, 1),
-            nn.BatchNorm1d(128),
+            nn.Linear(64, 128),
             nn.ReLU(),
-            nn.Conv1d(128, width, 1),
-            nn.BatchNorm1d(width),
+            nn.Linear(128, width),
         )
+        self.norm = nn.LayerNorm(width)
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
         """(M, N, 6) clouds (points and their motion, ``with_motion``) to (M, width) features."""
-        return self.mlp(points.transpose(1, 2)).amax(dim=2)
+        return self.norm(self.mlp(points).amax(dim=1))
 
 
 def with_motion(points: torch.Tensor) -> torch.Tensor:

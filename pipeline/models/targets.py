@@ -1,13 +1,16 @@
 """Sequence rows to model inputs and targets, in a frame normalised per sample.
 
-Input normalisation (documented choice): every sequence is turned into a gravity-aligned
-frame (z up, x the camera's right made horizontal: the camera's pitch and roll removed, its
-yaw kept), centred on the centroid of its frame-0 points and scaled by their largest
-distance from it, so that objects from a laptop to a fridge fill the same unit ball and
-vertical hinges are vertical whatever the camera's tilt. Gravity comes from the row's
-``camera_pose`` (world z up: the simulator's world; for recordings, the floor plane);
-without one, the camera's -y is taken as up. Directions and positions are turned alike,
-positions and prismatic states scaled, and predictions are mapped back to the camera frame.
+Input normalisation (documented choice): every sequence is turned into the object's own
+frame as far as the clouds tell it: z up (gravity), x the outward normal of the object's
+front (``geometry.front_yaw``: its faces from the surface normals, the front from where the
+parts move or else from the camera), centred on the centroid of its frame-0 points and
+scaled by their largest distance from it. Objects from a laptop to a fridge then fill the
+same unit ball, hinges are vertical and drawers slide along x whatever the camera's pose,
+which leaves the network the mechanism rather than the viewpoint to learn. Gravity comes from
+the row's ``camera_pose`` (world z up: the simulator's world; for recordings, the floor
+plane); without one, the camera's -y is taken as up. Directions and positions are turned
+alike, positions and prismatic states scaled, and predictions are mapped back to the camera
+frame.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import numpy as np
 import torch
 
 from pipeline.geometry import gravity_rotation
+from pipeline.geometry.front import front_yaw, yaw_rotation
 
 #: Joint slots per sample: joints beyond these are not predicted.
 SLOTS = 3
@@ -82,16 +86,42 @@ def gravity_frame(world_from_camera: np.ndarray | None) -> np.ndarray:
     return gravity_rotation(up)
 
 
+#: Front yaws already estimated, by sample id and first point: training sees every sample
+#: once per epoch, and the estimate (a few ms) would otherwise be repeated each time.
+_front_yaws: dict[str, float] = {}
+
+
+def object_frame(
+    world_from_camera: np.ndarray | None, sequence: np.ndarray, sample_id: str | None = None
+) -> np.ndarray:
+    """(3, 3) rotation from the camera frame to the object's frame: ``gravity_frame`` turned
+    about z so that x is the front's outward normal (``front_yaw`` on ``sequence``, (T, N, 3)
+    camera-frame points); the gravity frame alone where the front cannot be told."""
+    gravity = gravity_frame(world_from_camera)
+    yaw = _front_yaws.get(sample_id) if sample_id is not None else None
+    if yaw is None:
+        found = front_yaw(np.asarray(sequence, np.float64) @ gravity.T)
+        yaw = 0.0 if found is None else found
+        if sample_id is not None and len(_front_yaws) < 1_000_000:
+            _front_yaws[sample_id] = yaw
+    return yaw_rotation(yaw) @ gravity
+
+
 def make_batch(rows: dict[str, Any]) -> Batch:
     """A ``Batch`` from a ShardStream batch (``points`` tensor, ``oksm`` dicts and, when
-    present, ``camera_pose`` for gravity)."""
+    present, ``camera_pose`` for gravity and ``sample_id`` to remember each front)."""
     points = rows["points"].to(torch.float32)
     B, T = points.shape[:2]
-    poses = rows.get("camera_pose")
-    rotation = torch.as_tensor(
-        np.stack([gravity_frame(None if poses is None else np.asarray(poses[b])) for b in range(B)]),
-        dtype=torch.float32,
-    )
+    poses, ids = rows.get("camera_pose"), rows.get("sample_id")
+    frames = [
+        object_frame(
+            None if poses is None else np.asarray(poses[b]),
+            points[b].numpy(),
+            None if ids is None else f"{ids[b]}@{points[b, 0, 0].tolist()}",
+        )
+        for b in range(B)
+    ]
+    rotation = torch.as_tensor(np.stack(frames), dtype=torch.float32)
     points = torch.einsum("bij,btnj->btni", rotation, points)
     center = points[:, 0].mean(dim=1)
     scale = (points[:, 0] - center[:, None]).norm(dim=-1).amax(dim=1).clamp_min(1e-3)

@@ -15,7 +15,7 @@ from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import Prediction, build_model
 from pipeline.models.predict import to_oksms
-from pipeline.models.targets import SLOTS, gravity_frame, make_batch
+from pipeline.models.targets import SLOTS, make_batch
 from pipeline.models.train import load_checkpoint, save_checkpoint
 from pipeline.oksm import OKSM, oksm_to_dict
 from tests.conftest import make_joint
@@ -190,7 +190,7 @@ def test_predictions_become_valid_oksms_in_metres() -> None:
     assert all(abs(np.linalg.norm(j.direction) - 1) < 1e-9 for o in oksms for j in o.joints)
 
 
-def test_the_gravity_frame_maps_labels_and_predictions_back() -> None:
+def test_the_object_frame_maps_labels_and_predictions_back() -> None:
     """With a tilted camera (pose from a world whose z is up), the batch's inputs are in a
     frame whose z is up, and a prediction equal to the targets maps back to the true OKSMs
     in the camera frame."""
@@ -198,9 +198,9 @@ def test_the_gravity_frame_maps_labels_and_predictions_back() -> None:
     tilt = Rotation.from_euler("xyz", [-110, 5, 30], degrees=True).as_matrix()  # camera looking down
     rows["camera_pose"] = np.stack([make_transform(tilt, [0.0, 0.0, 1.0])] * 3)
     batch = make_batch(rows)
-    frame = gravity_frame(rows["camera_pose"][0])
-    assert np.allclose(frame[2], tilt.T @ np.array([0.0, 0.0, 1.0]), atol=1e-6)  # z: world up
-    assert np.allclose(frame @ frame.T, np.eye(3), atol=1e-6)
+    for frame in batch.rotation.double().numpy():
+        assert np.allclose(frame[2], tilt.T @ np.array([0.0, 0.0, 1.0]), atol=1e-6)  # z: world up
+        assert np.allclose(frame @ frame.T, np.eye(3), atol=1e-6)
     prediction = Prediction(
         dof_logits=torch.nn.functional.one_hot(batch.dof, SLOTS).float() * 10,
         type_logits=torch.nn.functional.one_hot(batch.types, 2).float() * 10,

@@ -1,6 +1,6 @@
 """Ingest throughput against bare reading of the same logs, and memory against recording length.
 
-    python benchmarks/ingest_logs.py [--frames 60] [--width 640 --height 480]
+    python benchmarks/ingest.py [--frames 60] [--width 640 --height 480]
 
 Writes synthetic stereo RGB-D recordings in the four formats (textured images, depth in mm),
 then for each: reads every message's raw bytes with the bare reader (rosbags AnyReader, or

@@ -1,0 +1,1 @@
+"""Benchmarks: each prints figures measured side by side in one run (see its docstring)."""

@@ -1,0 +1,89 @@
+"""An object's front from one depth cloud: the yaw that faces its box-like faces to the camera.
+
+Cabinets, fridges, microwaves, drawers and boxes are boxes: their visible vertical faces are
+perpendicular to each other. The horizontal components of the surface normals (open3d, from
+the points' neighbourhoods) therefore cluster at four yaws 90° apart, which a circular mean of
+four times each normal's yaw finds without choosing a face first. Of the four, the front is
+the front is told by motion where it can be: the face along which the most frame-0 points
+move away during the demonstration (doors and drawers are on the front). Where the motion
+does not tell (a lid opens upwards), the face most directly facing the camera is taken:
+right while the camera stands within 45° of the front, a quarter turn off beyond, which the
+network then has to see through (boxes and laptops).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import open3d as o3d
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
+
+Array = NDArray[np.float64]
+
+
+def front_yaw(
+    sequence: ArrayLike,
+    neighbours: int = 16,
+    max_tilt: float = 0.5,
+    moved_share: float = 0.08,
+    decisive_share: float = 0.3,
+) -> float | None:
+    """The yaw (radians, about z) of the outward front normal of the object seen in
+    ``sequence`` (T, N, 3) or one cloud (N, 3), in a gravity-aligned frame (z up) whose origin
+    is the camera; None when too few normals are near horizontal (|n_z| < ``max_tilt``).
+
+    A frame-0 point has moved when no later frame has a point within ``moved_share`` of the
+    object's radius; motion picks the face when the moved points along it are more than
+    ``decisive_share`` of all moved points and twice those along the other candidate."""
+    clouds = np.asarray(sequence, np.float64)
+    clouds = clouds.reshape((1, *clouds.shape) if clouds.ndim == 2 else clouds.shape)
+    first = clouds[0][np.isfinite(clouds[0]).all(axis=1)]
+    if len(first) < neighbours:
+        return None
+    surface = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(first))
+    surface.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(neighbours))
+    normals = np.asarray(surface.normals)
+    horizontal = np.abs(normals[:, 2]) < max_tilt
+    if horizontal.sum() < neighbours:
+        return None
+    flat = normals[horizontal, :2]
+    yaw = np.arctan2(flat[:, 1], flat[:, 0])
+    # Four times the yaw maps the four faces (and both signs of each normal) onto one angle.
+    resultant = (np.linalg.norm(flat, axis=1) * np.exp(4j * yaw)).sum()
+    candidates = float(np.angle(resultant)) / 4 + np.arange(4) * (math.pi / 2)
+    towards_camera = -first.mean(axis=0)[:2]
+    facing = np.cos(candidates) * towards_camera[0] + np.sin(candidates) * towards_camera[1]
+    nearest, beside = candidates[np.argsort(-facing)[:2]]
+    if len(clouds) == 1:
+        return float(math.remainder(nearest, 2 * math.pi))
+    # The middle and last frames: the joints open one after another and stay open.
+    later = clouds[[len(clouds) // 2, -1]]
+    moved = _moved(first, later, moved_share)
+    along = [
+        int((moved & (np.abs(normals[:, :2] @ [math.cos(c), math.sin(c)]) > 0.9)).sum())
+        for c in (nearest, beside)
+    ]
+    if along[1] > 2 * along[0] and along[1] > decisive_share * moved.sum():
+        return float(math.remainder(beside, 2 * math.pi))
+    return float(math.remainder(nearest, 2 * math.pi))
+
+
+def _moved(first: Array, later: Array, share: float) -> NDArray[np.bool_]:
+    """Which points of ``first`` lack a point of some ``later`` cloud within ``share`` of the
+    object's radius."""
+    gap = np.zeros(len(first))
+    for cloud in later:
+        cloud = cloud[np.isfinite(cloud).all(axis=1)]
+        if len(cloud):
+            gap = np.maximum(gap, cKDTree(cloud).query(first)[0])
+    radius = float(np.linalg.norm(first - first.mean(axis=0), axis=1).max())
+    return gap > share * radius
+
+
+def yaw_rotation(yaw: float) -> Array:
+    """(3, 3) rotation turning vectors by ``-yaw`` about z, so that the direction at ``yaw``
+    becomes +x."""
+    cos, sin = math.cos(yaw), math.sin(yaw)
+    return np.array([[cos, sin, 0.0], [-sin, cos, 0.0], [0.0, 0.0, 1.0]])
