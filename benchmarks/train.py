@@ -5,7 +5,10 @@
 Prints, for each model: training samples per second (forward, backward, step); the loader's
 throughput alone (shard stream, targets, point subset, augmentation) against what the model
 consumes, as a ratio (goal >= 3: the loader is never the bottleneck); and inference
-milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms). Needs the simulated shards
+milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone and with the
+input's preparation (object frame, front estimate, normalisation: ``make_batch``). The
+loader is timed on a first pass, before the front estimates are remembered (the slowest
+case, the first epoch), and on a second one (every later epoch). Needs the simulated shards
 (`dvc repro render_sim`).
 """
 
@@ -19,8 +22,9 @@ import torch
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import build_model
-from pipeline.models.targets import Batch, take_points
-from pipeline.models.train import TrainConfig, batches, iterate_batches
+from pipeline.models.targets import Batch, make_batch, take_points
+from pipeline.models.train import COLUMNS, TrainConfig, batches, iterate_batches
+from pipeline.shards.torch_dataset import ShardStream
 
 LOADER_GOAL, INFERENCE_GOAL_MS = 3.0, 20.0
 
@@ -51,11 +55,14 @@ def main() -> None:
     torch.manual_seed(0)
     config = TrainConfig(augment=AugmentConfig())
     loading, made = loader_rate(args.data, config, args.batches)
+    warm, _ = loader_rate(args.data, config, args.batches)  # the front estimates now remembered
     frames = made[0].points.shape[1]
     threads = torch.get_num_threads()
     print(f"batch {config.batch_size}, {config.points} points per frame, {frames} frames, {threads} threads")
-    print(f"loader alone: {loading:.0f} samples/s")
-    print(f"{'model':<10} {'train samples/s':>16} {'loader/model':>13} {'infer ms/seq':>13}")
+    print(f"loader alone: {loading:.0f} samples/s on a first pass, {warm:.0f} on later ones")
+    header = ("model", "train samples/s", "loader/model", "later", "infer ms/seq", "+ input")
+    print("{:<10} {:>16} {:>13} {:>6} {:>13} {:>8}".format(*header))
+    row = next(iter(ShardStream(args.data, "test", columns=COLUMNS, batch_size=1)))  # raw, unprepared
     worst_ratio, worst_ms = float("inf"), 0.0
     for kind in ("pokenet", "gru", "screwnet"):
         model = build_model(kind, frames)
@@ -79,10 +86,16 @@ def main() -> None:
             for _ in range(runs):
                 model(one)
         ms = (time.perf_counter() - start) / runs * 1000
-        worst_ratio, worst_ms = min(worst_ratio, loading / training), max(worst_ms, ms)
-        print(f"{kind:<10} {training:16.0f} {loading / training:13.1f} {ms:13.1f}")
-    print(f"loader/model: worst {worst_ratio:.1f} (goal >= {LOADER_GOAL})")
-    print(f"inference at batch 1: worst {worst_ms:.1f} ms per sequence (goal <= {INFERENCE_GOAL_MS})")
+        with torch.no_grad():
+            start = time.perf_counter()
+            for _ in range(runs):
+                model(take_points(make_batch(row), config.points, torch.Generator()).points)
+        full_ms = (time.perf_counter() - start) / runs * 1000
+        worst_ratio, worst_ms = min(worst_ratio, loading / training), max(worst_ms, full_ms)
+        ratios = f"{loading / training:13.1f} {warm / training:6.1f}"
+        print(f"{kind:<10} {training:16.0f} {ratios} {ms:13.1f} {full_ms:8.1f}")
+    print(f"loader/model: worst {worst_ratio:.1f} on a first pass (goal >= {LOADER_GOAL})")
+    print(f"inference at batch 1 with its input: worst {worst_ms:.1f} ms (goal <= {INFERENCE_GOAL_MS})")
 
 
 if __name__ == "__main__":

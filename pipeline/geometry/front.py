@@ -1,14 +1,14 @@
-"""An object's front from one depth cloud: the yaw that faces its box-like faces to the camera.
+"""An object's front from its depth clouds: the yaw of the face its doors and drawers are on.
 
 Cabinets, fridges, microwaves, drawers and boxes are boxes: their visible vertical faces are
 perpendicular to each other. The horizontal components of the surface normals (open3d, from
 the points' neighbourhoods) therefore cluster at four yaws 90° apart, which a circular mean of
-four times each normal's yaw finds without choosing a face first. Of the four, the front is
-the front is told by motion where it can be: the face along which the most frame-0 points
-move away during the demonstration (doors and drawers are on the front). Where the motion
-does not tell (a lid opens upwards), the face most directly facing the camera is taken:
-right while the camera stands within 45° of the front, a quarter turn off beyond, which the
-network then has to see through (boxes and laptops).
+four times each normal's yaw finds without choosing a face first. Of the two faces turned
+towards the camera, the front is told by motion where it can be: the face along which the
+most frame-0 points move away during the demonstration (doors and drawers are on the front).
+Where the motion does not tell (a lid opens upwards), the face most directly facing the
+camera is taken: right while the camera stands within 45° of the front, a quarter turn off
+beyond, which the network then has to see through (boxes and laptops).
 """
 
 from __future__ import annotations

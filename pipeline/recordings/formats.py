@@ -1,27 +1,21 @@
 """Finding recordings on disk and streaming their messages, whatever the format.
 
-Readers: rosbags' ``AnyReader`` for ROS 1 bags and ROS 2 bag folders; for loose MCAP files
-the ``mcap`` package's non-seeking reader, three times faster than AnyReader's own MCAP
-reading, with rosbags' deserializers (types registered from each channel's schema) and, for
-what those cannot parse, the mcap ROS 1 / ROS 2 decoders. AnyReader still opens a loose MCAP
-first, as the check that it is whole. Every failure is a ``RecordingError`` naming the file
-and the cause.
+Readers: rosbags' ``AnyReader`` for ROS 1 bags, ROS 2 bag folders and ROS 2 profile MCAP
+files; the ``mcap`` package's non-seeking reader (with the ROS 1 and ROS 2 decoders) for MCAP
+files AnyReader refuses. Every failure is a ``RecordingError`` naming the file and the cause.
 """
 
 from __future__ import annotations
 
-import logging
 import re
 from collections import Counter
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-
-log = logging.getLogger(__name__)
+from rosbags.typesys import Stores, get_typestore
 
 #: ROS 2 message types under the names this package uses (ROS 1 names are mapped to them).
 ROS1_TO_ROS2 = {
@@ -132,7 +126,7 @@ class Recording:
 
     def messages(self, topics: set[str] | None = None) -> Iterator[Message]:
         """Decoded messages of ``topics`` (all when None), in log-time order."""
-        if self.kind == "mcap":
+        if self._use_mcap:
             yield from self._mcap_messages(topics)
             return
         store = Stores.ROS1_NOETIC if self.kind == "ros1" else Stores.ROS2_HUMBLE
@@ -149,9 +143,11 @@ class Recording:
 
     def _mcap_messages(self, topics: set[str] | None) -> Iterator[Message]:
         from mcap.reader import NonSeekingReader
+        from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
+        from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 
-        decoders: dict[int, Callable[[bytes], Any]] = {}  # schema id -> decode function
-        stores: dict[str, Any] = {}  # message encoding -> the rosbags typestore its schemas join
+        factories = [Ros2Decoders(), Ros1Decoders()]
+        decoders: dict[int, Any] = {}  # schema id -> decode function
         try:
             with self.path.open("rb") as stream:
                 wanted = list(topics) if topics else None
@@ -159,7 +155,11 @@ class Recording:
                     if channel.message_encoding not in ("cdr", "ros1") or schema is None:
                         continue  # non-ROS channels are listed by inventory(), not decoded
                     if schema.id not in decoders:
-                        decoders[schema.id] = _mcap_decoder(schema, channel.message_encoding, stores)
+                        found = (f.decoder_for(channel.message_encoding, schema) for f in factories)
+                        decoder = next((d for d in found if d is not None), None)
+                        if decoder is None:
+                            raise ValueError(f"no decoder for schema {schema.name!r} ({schema.encoding})")
+                        decoders[schema.id] = decoder
                     yield Message(
                         channel.topic,
                         _ros2_name(schema.name),
@@ -219,31 +219,6 @@ class Recording:
             raise RecordingError(self.path, _reason(error)) from error
         found.topics = {topic: (types[topic], counts[topic]) for topic in sorted(types)}
         return found
-
-
-def _mcap_decoder(schema: Any, encoding: str, stores: dict[str, Any]) -> Callable[[bytes], Any]:
-    """A decode function for an MCAP channel: rosbags' deserializer for its type, registered
-    in ``stores[encoding]`` from the schema's message definition (``ros1msg`` / ``ros2msg``);
-    else the mcap packages' decoders (IDL schemas, definitions rosbags does not parse)."""
-    from mcap_ros1.decoder import DecoderFactory as Ros1Decoders
-    from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
-
-    ros1 = encoding == "ros1"
-    if schema.encoding in ("ros1msg", "ros2msg"):
-        try:
-            if encoding not in stores:
-                stores[encoding] = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
-            store, name = stores[encoding], _ros2_name(schema.name)
-            store.register(get_types_from_msg(schema.data.decode(), name))
-            deserialize = store.deserialize_ros1 if ros1 else store.deserialize_cdr
-            return lambda data: deserialize(data, name)
-        except Exception:  # a definition rosbags cannot parse: the mcap decoders below
-            log.debug("rosbags cannot parse schema %s; mcap decoders instead", schema.name, exc_info=True)
-    for factory in (Ros2Decoders(), Ros1Decoders()):
-        decoder = factory.decoder_for(encoding, schema)
-        if decoder is not None:
-            return decoder
-    raise ValueError(f"no decoder for schema {schema.name!r} ({schema.encoding})")
 
 
 def _ros2_name(msgtype: str) -> str:
