@@ -62,7 +62,9 @@ def main() -> None:
     print(f"loader alone: {loading:.0f} samples/s on a first pass, {warm:.0f} on later ones")
     header = ("model", "train samples/s", "loader/model", "later", "infer ms/seq", "+ input")
     print("{:<10} {:>16} {:>13} {:>6} {:>13} {:>8}".format(*header))
-    row = next(iter(ShardStream(args.data, "test", columns=COLUMNS, batch_size=1)))  # raw, unprepared
+    # Raw and unprepared; without its sample id, so that every call estimates the front again.
+    stream = ShardStream(args.data, "test", columns=[c for c in COLUMNS if c != "sample_id"], batch_size=1)
+    row = next(iter(stream))
     worst_ratio, worst_ms = float("inf"), 0.0
     for kind in ("pokenet", "gru", "screwnet"):
         model = build_model(kind, frames)

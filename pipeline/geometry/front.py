@@ -19,6 +19,7 @@ import numpy as np
 import open3d as o3d
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 Array = NDArray[np.float64]
 
@@ -85,5 +86,4 @@ def _moved(first: Array, later: Array, share: float) -> NDArray[np.bool_]:
 def yaw_rotation(yaw: float) -> Array:
     """(3, 3) rotation turning vectors by ``-yaw`` about z, so that the direction at ``yaw``
     becomes +x."""
-    cos, sin = math.cos(yaw), math.sin(yaw)
-    return np.array([[cos, sin, 0.0], [-sin, cos, 0.0], [0.0, 0.0, 1.0]])
+    return np.asarray(Rotation.from_euler("z", -yaw).as_matrix(), np.float64)
