@@ -60,6 +60,7 @@ record:
   focal: 600.0                 # px
   baseline: 0.3                # m between the cameras
   distance_scale: 1.0          # rig distance, multiple of the one at which the object fills the image
+  elevation_deg: [30.0, 45.0]  # range of the rig's angle above the horizontal
   rate_hz: 15.0
   calibration_views: 8         # board poses (3 frames each)
   seed: 0
@@ -100,7 +101,7 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 55                   # about 1000 steps of 16 (about 5 min per model on 2 cores; the default run takes 24 min)
+  epochs: 50                   # 900 steps of 16 (about 5.3 min per model on 2 cores; the default run takes 24 min)
   batch_size: 16
   points: 256                  # points per frame the model sees (a random subset of the shards' 1024)
   learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay
@@ -120,6 +121,7 @@ train:
     jitter: 0.005              # point noise, share of the object's radius
     dropout: 0.1               # largest share of points per frame replaced by copies of others
     rotate_deg: 5.0            # largest turn about the vertical (the input frame's z; labels turned too): the front's own uncertainty
+    mirror: 0.5                # probability of a left-right mirror image (labels mirrored: a left hinge becomes a right one)
   output: models/sim           # models/sim/<model>/{model.pt, card.json, card.md}
   live: dvclive/train          # dvclive/train/<model>: curves for dvc plots
 
@@ -136,7 +138,7 @@ finetune:
   clip_norm: 1.0
   seed: 0
   loss: {direction: 1.0, position: 1.0, order: 1.0, dof: 1.0, state: 1.0, unit: 1.0, type: 1.0}
-  augment: {jitter: 0.005, dropout: 0.1, rotate_deg: 5.0}
+  augment: {jitter: 0.005, dropout: 0.1, rotate_deg: 5.0, mirror: 0.5}
   output: models/real/pokenet
   live: dvclive/finetune
 

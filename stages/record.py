@@ -34,6 +34,7 @@ def main() -> None:
         rate_hz=float(params["rate_hz"]),
         baseline=float(params["baseline"]),
         distance_scale=float(params["distance_scale"]),
+        elevation_deg=(float(params["elevation_deg"][0]), float(params["elevation_deg"][1])),
     )
     config = RecorderConfig(rig=rig, calibration_views=int(params["calibration_views"]))
     output, truth = Path(params["output"]), Path(params["truth"])

@@ -48,7 +48,7 @@ class PointNetEncoder(nn.Module):
     def __init__(self, width: int = 256) -> None:
         super().__init__()
         self.mlp = nn.Sequential(
-            nn.Linear(6, 64),
+            nn.Linear(CHANNELS, 64),
             nn.ReLU(),
             nn.Linear(64, 128),
             nn.ReLU(),
@@ -57,23 +57,36 @@ class PointNetEncoder(nn.Module):
         self.norm = nn.LayerNorm(width)
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
-        """(M, N, 6) clouds (points and their motion, ``with_motion``) to (M, width) features."""
+        """(M, N, CHANNELS) clouds (points and their motion, ``with_motion``) to (M, width) features."""
         return self.norm(self.mlp(points).amax(dim=1))
 
 
-def with_motion(points: torch.Tensor) -> torch.Tensor:
-    """(B, T, N, 6): each point and its offset from the nearest point of frame 0.
+#: Channels per point the encoder reads: the point, its motion since frame 0, since the last frame.
+CHANNELS = 9
 
-    Near zero on whatever has not moved, the offsets show each frame's motion point by point,
-    which a max-pooled global feature would otherwise have to infer from shape alone."""
-    nearest = torch.cdist(points, points[:, :1].expand_as(points)).argmin(dim=-1)
-    first = torch.gather(points[:, :1].expand_as(points), 2, nearest.unsqueeze(-1).expand_as(points))
-    return torch.cat([points, points - first], dim=-1)
+
+def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:
+    """(B, T, N, 3): each point's offset from the nearest point of the matching ``reference`` cloud."""
+    nearest = torch.cdist(points, reference).argmin(dim=-1)
+    return points - torch.gather(reference, 2, nearest.unsqueeze(-1).expand_as(points))
+
+
+def with_motion(points: torch.Tensor) -> torch.Tensor:
+    """(B, T, N, 9): each point, its offset from the nearest point of frame 0, and its offset
+    from the nearest point of the frame before (frame 0 for itself).
+
+    Near zero on whatever has not moved, the offsets from frame 0 show how far each part has
+    come, and those from the frame before which part is moving now: the joints open one after
+    another, so the second set tells them apart in time (the manipulation order), which a
+    max-pooled global feature would otherwise have to infer from shape alone."""
+    first = points[:, :1].expand_as(points)
+    before = torch.cat([points[:, :1], points[:, :-1]], dim=1)
+    return torch.cat([points, _offset_from(points, first), _offset_from(points, before)], dim=-1)
 
 
 def _frames(encoder: PointNetEncoder, points: torch.Tensor) -> torch.Tensor:
     B, T, N, _ = points.shape
-    return encoder(with_motion(points).reshape(B * T, N, 6)).reshape(B, T, -1)
+    return encoder(with_motion(points).reshape(B * T, N, CHANNELS)).reshape(B, T, -1)
 
 
 class Pokenet(nn.Module):

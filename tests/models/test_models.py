@@ -142,6 +142,53 @@ def test_augmentation_turns_the_labels_with_the_points() -> None:
     assert not torch.allclose(turned.points, batch.points)
 
 
+def _moved(
+    point: torch.Tensor, direction: torch.Tensor, position: torch.Tensor, state: float, revolute: bool
+) -> torch.Tensor:
+    """``point`` moved by a joint's state: turned about the axis line, or slid along it."""
+    if not revolute:
+        return point + state * direction
+    turn = torch.as_tensor(
+        Rotation.from_rotvec(state * direction.double().numpy()).as_matrix(), dtype=point.dtype
+    )
+    return turn @ (point - position) + position
+
+
+def test_the_mirror_image_keeps_the_motion_true_to_its_labels() -> None:
+    batch = make_batch(_rows(4))
+    # Frame t's first point: frame 0's first point moved by joint 1 as the labels say.
+    for b in range(4):
+        revolute = bool(batch.types[b, 0] == 0)
+        for t in range(T):
+            batch.points[b, t, 0] = _moved(
+                batch.points[b, 0, 0],
+                batch.directions[b, 0],
+                batch.positions[b, 0],
+                float(batch.states[b, 0, t]),
+                revolute,
+            )
+    mirrored = augment(
+        batch,
+        AugmentConfig(jitter=0.0, dropout=0.0, rotate_deg=20.0, mirror=1.0),
+        torch.Generator().manual_seed(1),
+    )
+    assert torch.allclose(mirrored.points[..., 0, 2], batch.points[..., 0, 2], atol=1e-5)  # up stays up
+    for b in range(4):
+        revolute = bool(batch.types[b, 0] == 0)
+        for t in range(T):
+            expected = _moved(
+                mirrored.points[b, 0, 0],
+                mirrored.directions[b, 0],
+                mirrored.positions[b, 0],
+                float(mirrored.states[b, 0, t]),
+                revolute,
+            )
+            assert torch.allclose(mirrored.points[b, t, 0], expected, atol=1e-4), (b, t)
+    # Without negating the revolute states the mirrored motion would turn the wrong way.
+    turning = [b for b in range(4) if batch.types[b, 0] == 0 and batch.states[b, 0].abs().max() > 0.1]
+    assert turning and torch.allclose(mirrored.states[turning, 0], -batch.states[turning, 0])
+
+
 @pytest.mark.parametrize("kind", ["pokenet", "screwnet"])
 def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
     torch.manual_seed(0)
