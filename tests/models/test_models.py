@@ -198,7 +198,7 @@ def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
     first = None
     for _ in range(250):
         loss = total_loss(loss_terms(model(batch.points), batch), LossWeights())
-        first = float(loss) if first is None else first
+        first = float(loss.detach()) if first is None else first
         optimiser.zero_grad()
         loss.backward()  # type: ignore[no-untyped-call]
         optimiser.step()
