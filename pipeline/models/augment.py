@@ -1,6 +1,6 @@
 """Augmentations that keep the labels true: jitter, point dropout, a turn about the vertical
 (z of the object frame the inputs are in, see ``targets``) and a mirror image left to right,
-both applied to the points and to the axes alike.
+each applied to the points and to the axes alike.
 
 The mirror (y to -y in the object frame, whose x is the front's normal) turns a door hinged
 on the left into one hinged on the right. A reflection M maps a turn by θ about d to a turn by

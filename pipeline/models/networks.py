@@ -61,7 +61,7 @@ class PointNetEncoder(nn.Module):
         return self.norm(self.mlp(points).amax(dim=1))
 
 
-#: Channels per point the encoder reads: the point, its motion since frame 0, since the last frame.
+#: Channels per point the encoder reads: the point, its motion since frame 0 and since the frame before.
 CHANNELS = 9
 
 
