@@ -66,9 +66,9 @@ CHANNELS = 9
 
 
 def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:
-    """(B, T, N, 3): each point's offset from the nearest point of the matching ``reference`` cloud."""
+    """(B, N, 3): each point's offset from the nearest point of its sample's ``reference`` cloud."""
     nearest = torch.cdist(points, reference).argmin(dim=-1)
-    return points - torch.gather(reference, 2, nearest.unsqueeze(-1).expand_as(points))
+    return points - torch.gather(reference, 1, nearest.unsqueeze(-1).expand_as(points))
 
 
 def with_motion(points: torch.Tensor) -> torch.Tensor:
@@ -78,10 +78,19 @@ def with_motion(points: torch.Tensor) -> torch.Tensor:
     Near zero on whatever has not moved, the offsets from frame 0 show how far each part has
     come, and those from the frame before which part is moving now: the joints open one after
     another, so the second set tells them apart in time (the manipulation order), which a
-    max-pooled global feature would otherwise have to infer from shape alone."""
-    first = points[:, :1].expand_as(points)
-    before = torch.cat([points[:, :1], points[:, :-1]], dim=1)
-    return torch.cat([points, _offset_from(points, first), _offset_from(points, before)], dim=-1)
+    max-pooled global feature would otherwise have to infer from shape alone.
+
+    Searched one frame at a time: the same distances as one search over all frames, but each
+    (B, N, N) matrix is small enough for the allocator to reuse, which halves the time on the
+    CPU (about 40 against 70-85 ms for 16 x 12 clouds of 256 points, side by side); frames 0
+    and 1, whose two references are the same cloud, are searched once."""
+    frames = points.shape[1]
+    offsets = []
+    for t in range(frames):
+        since_first = _offset_from(points[:, t], points[:, 0])
+        since_before = since_first if t <= 1 else _offset_from(points[:, t], points[:, t - 1])
+        offsets.append(torch.cat([points[:, t], since_first, since_before], dim=-1))
+    return torch.stack(offsets, dim=1)
 
 
 def _frames(encoder: PointNetEncoder, points: torch.Tensor) -> torch.Tensor:

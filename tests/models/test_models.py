@@ -8,12 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from pipeline.geometry import make_transform
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import Prediction, build_model
+from pipeline.models.networks import Prediction, build_model, with_motion
 from pipeline.models.predict import to_oksms
 from pipeline.models.targets import SLOTS, make_batch
 from pipeline.models.train import load_checkpoint, save_checkpoint
@@ -61,6 +62,21 @@ def _rows(count: int, seed: int = 0) -> dict[str, object]:
         points.append(np.stack(frames))
         oksms.append(oksm_to_dict(oksm))
     return {"points": torch.as_tensor(np.stack(points), dtype=torch.float32), "oksm": oksms}
+
+
+def test_the_motion_channels_are_offsets_from_the_nearest_points_of_frame_0_and_the_frame_before() -> None:
+    points = torch.as_tensor(_rows(3)["points"])  # type: ignore[arg-type]
+    channels = with_motion(points).numpy()
+    clouds = points.numpy()
+    assert channels.shape == (*clouds.shape[:3], 9)
+    for b in range(len(clouds)):
+        for t in range(T):
+            for reference, columns in ((clouds[b, 0], slice(3, 6)), (clouds[b, max(t - 1, 0)], slice(6, 9))):
+                _, nearest = cKDTree(reference).query(clouds[b, t])
+                expected = clouds[b, t] - reference[nearest]
+                np.testing.assert_allclose(channels[b, t, :, columns], expected, atol=1e-6)
+    np.testing.assert_array_equal(channels[..., :3], clouds)
+    assert np.abs(channels[:, 1:, :, 3:6]).max() > 0.01  # the panels move: not all zeros
 
 
 @pytest.mark.parametrize("kind", ["pokenet", "gru", "screwnet"])
