@@ -28,6 +28,20 @@ def backproject(depth: NDArray[np.float32], K: Array) -> Array:
     return np.stack([(u - K[0, 2]) * z / K[0, 0], (v - K[1, 2]) * z / K[1, 1], z], axis=1)
 
 
+#: Seed of open3d's RANSAC draws: unseeded, its plane (so the floor cut and the gravity frame)
+#: differs from run to run, and so would the shards ``dvc repro`` writes from the same frames.
+RANSAC_SEED = 0
+
+
+def _dominant_plane(
+    cloud: o3d.geometry.PointCloud, threshold: float, iterations: int
+) -> tuple[Array, list[int]]:
+    """(a, b, c, d) of open3d's RANSAC plane and its inlier indices, the same on every run."""
+    o3d.utility.random.seed(RANSAC_SEED)
+    plane, inliers = cloud.segment_plane(threshold, 3, iterations)
+    return np.asarray(plane, np.float64), list(inliers)
+
+
 def object_cloud(points: Array, low: Array, high: Array, floor_threshold: float = 0.012) -> Array:
     """Points inside the box [low, high], without the floor.
 
@@ -39,7 +53,7 @@ def object_cloud(points: Array, low: Array, high: Array, floor_threshold: float 
     if len(inside) < 100:
         return inside
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(inside))
-    plane, inliers = cloud.segment_plane(floor_threshold, 3, 200)
+    plane, inliers = _dominant_plane(cloud, floor_threshold, 200)
     if len(inliers) < 0.1 * len(inside) or abs(plane[1]) < 0.6:
         return inside
     mask = np.ones(len(inside), bool)
@@ -54,8 +68,7 @@ def floor_plane(cloud: Array, threshold: float = 0.012) -> Array | None:
     faces camera y (cameras look at objects with little roll); (a, b, c, d) with the normal
     pointing up (towards -y), or None."""
     sparse = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cloud)).voxel_down_sample(0.01)
-    plane, inliers = sparse.segment_plane(threshold, 3, 300)
-    plane = np.asarray(plane, np.float64)
+    plane, inliers = _dominant_plane(sparse, threshold, 300)
     if len(inliers) < 0.2 * len(sparse.points) or abs(plane[1]) < 0.5:
         return None
     return -plane if plane[1] > 0 else plane
