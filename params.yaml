@@ -101,7 +101,7 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 50                   # 900 steps of 16 (about 5.5 min per model on 2 cores); 45 was tried: 8.9° on sim_test
+  epochs: 50                   # 900 steps of 16 (about 3.5 min per model on 2 cores); 45 was tried: 8.9° on sim_test
   batch_size: 16
   points: 256                  # points per frame the model sees (a random subset of the shards' 1024)
   learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay
