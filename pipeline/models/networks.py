@@ -45,10 +45,10 @@ class PointNetEncoder(nn.Module):
         inputs, and its forward and backward pass on the CPU is about twice as fast (176 against
     390 ms for 16 x 12 clouds of 256 points, measured side by side)."""
 
-    def __init__(self, width: int = 256) -> None:
+    def __init__(self, width: int = 256, channels: int = 9) -> None:
         super().__init__()
         self.mlp = nn.Sequential(
-            nn.Linear(CHANNELS, 64),
+            nn.Linear(channels, 64),
             nn.ReLU(),
             nn.Linear(64, 128),
             nn.ReLU(),
@@ -57,12 +57,20 @@ class PointNetEncoder(nn.Module):
         self.norm = nn.LayerNorm(width)
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
-        """(M, N, CHANNELS) clouds (points and their motion, ``with_motion``) to (M, width) features."""
+        """(M, N, channels) clouds (points and their motion, ``with_motion``) to (M, width) features."""
         return self.norm(self.mlp(points).amax(dim=1))
 
 
-#: Channels per point the encoder reads: the point, its motion since frame 0 and since the frame before.
-CHANNELS = 9
+#: Motion cues a point may carry (``with_motion``): its offset from the nearest point of frame 0
+#: (how far its part has come) and from the nearest point of the frame before (what moves now).
+MOTION_CUES = ("first", "before")
+
+
+def _channels(cues: tuple[str, ...]) -> int:
+    unknown = sorted(set(cues) - set(MOTION_CUES))
+    if unknown or len(set(cues)) != len(cues):
+        raise ValueError(f"motion cues must be distinct ones of {MOTION_CUES}, not {list(cues)}")
+    return 3 + 3 * len(cues)
 
 
 def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:
@@ -71,9 +79,9 @@ def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:
     return points - torch.gather(reference, 1, nearest.unsqueeze(-1).expand_as(points))
 
 
-def with_motion(points: torch.Tensor) -> torch.Tensor:
-    """(B, T, N, 9): each point, its offset from the nearest point of frame 0, and its offset
-    from the nearest point of the frame before (frame 0 for itself).
+def with_motion(points: torch.Tensor, cues: tuple[str, ...] = MOTION_CUES) -> torch.Tensor:
+    """(B, T, N, 3 + 3 * len(cues)): each point, then per cue its offset from the nearest point
+    of frame 0 (``first``) or of the frame before (``before``; frame 0 for itself).
 
     Near zero on whatever has not moved, the offsets from frame 0 show how far each part has
     come, and those from the frame before which part is moving now: the joints open one after
@@ -84,18 +92,28 @@ def with_motion(points: torch.Tensor) -> torch.Tensor:
     (B, N, N) matrix is small enough for the allocator to reuse, which halves the time on the
     CPU (about 40 against 70-85 ms for 16 x 12 clouds of 256 points, side by side); frames 0
     and 1, whose two references are the same cloud, are searched once."""
+    _channels(cues)
     frames = points.shape[1]
-    offsets = []
+    per_frame = []
     for t in range(frames):
         since_first = _offset_from(points[:, t], points[:, 0])
-        since_before = since_first if t <= 1 else _offset_from(points[:, t], points[:, t - 1])
-        offsets.append(torch.cat([points[:, t], since_first, since_before], dim=-1))
-    return torch.stack(offsets, dim=1)
+        since_before = since_first if t <= 1 else None
+        channels = [points[:, t]]
+        for cue in cues:
+            if cue == "first":
+                channels.append(since_first)
+            else:
+                if since_before is None:
+                    since_before = _offset_from(points[:, t], points[:, t - 1])
+                channels.append(since_before)
+        per_frame.append(torch.cat(channels, dim=-1))
+    return torch.stack(per_frame, dim=1)
 
 
-def _frames(encoder: PointNetEncoder, points: torch.Tensor) -> torch.Tensor:
+def _frames(encoder: PointNetEncoder, points: torch.Tensor, cues: tuple[str, ...]) -> torch.Tensor:
     B, T, N, _ = points.shape
-    return encoder(with_motion(points).reshape(B * T, N, CHANNELS)).reshape(B, T, -1)
+    channels = with_motion(points, cues)
+    return encoder(channels.reshape(B * T, N, channels.shape[-1])).reshape(B, T, -1)
 
 
 class Pokenet(nn.Module):
@@ -118,10 +136,11 @@ class Pokenet(nn.Module):
         heads: int = 4,
         dropout: float = 0.1,
         slots: int = SLOTS,
+        cues: tuple[str, ...] = MOTION_CUES,
     ) -> None:
         super().__init__()
-        self.frames, self.slots, self.temporal = frames, slots, temporal
-        self.encoder = PointNetEncoder(256)
+        self.frames, self.slots, self.temporal, self.cues = frames, slots, temporal, tuple(cues)
+        self.encoder = PointNetEncoder(256, _channels(self.cues))
         self.project = nn.Linear(2 * 256, width)
         self.time = nn.Embedding(frames, width)
         self.sequence: nn.Module
@@ -144,7 +163,7 @@ class Pokenet(nn.Module):
 
     def forward(self, points: torch.Tensor) -> Prediction:
         B = points.shape[0]
-        features = _frames(self.encoder, points)
+        features = _frames(self.encoder, points, self.cues)
         # Each token carries its frame and how it differs from frame 0: the motion, made explicit.
         motion = torch.cat([features, features - features[:, :1]], dim=-1)
         tokens = self.project(motion) + self.time.weight[None]
@@ -165,15 +184,22 @@ class Pokenet(nn.Module):
 
 class ScrewNetK(nn.Module):
     """ScrewNet (Jain et al.) extended to K joints: a per-frame PointNet encoder (in place of
-    the original's depth-image CNN, so that both models see the same input), an LSTM over the
+    the original's depth-image CNN, so that both models see the same clouds), an LSTM over the
     frames, and per slot a screw: a Plücker line (direction l, moment m) and the per-frame
     configuration (rotation about and translation along it). The K-joint extension adds a
     joint count and a type per slot; its slots are its order (no order head)."""
 
-    def __init__(self, frames: int, width: int = 256, layers: int = 2, slots: int = SLOTS) -> None:
+    def __init__(
+        self,
+        frames: int,
+        width: int = 256,
+        layers: int = 2,
+        slots: int = SLOTS,
+        cues: tuple[str, ...] = MOTION_CUES,
+    ) -> None:
         super().__init__()
-        self.frames, self.slots = frames, slots
-        self.encoder = PointNetEncoder(width)
+        self.frames, self.slots, self.cues = frames, slots, tuple(cues)
+        self.encoder = PointNetEncoder(width, _channels(self.cues))
         self.lstm = nn.LSTM(width, width, layers, batch_first=True)
         self.trunk = nn.Sequential(nn.Linear(width, 256), nn.ReLU())
         self.dof = nn.Linear(256, slots)
@@ -184,7 +210,7 @@ class ScrewNetK(nn.Module):
     def forward(self, points: torch.Tensor) -> Prediction:
         B = points.shape[0]
         K, T = self.slots, self.frames
-        outputs, _ = self.lstm(_frames(self.encoder, points))
+        outputs, _ = self.lstm(_frames(self.encoder, points, self.cues))
         h = self.trunk(outputs[:, -1])
         line = self.line(h).reshape(B, K, 6)
         direction, moment = line[..., :3], line[..., 3:]
@@ -207,12 +233,13 @@ class ScrewNetK(nn.Module):
         )
 
 
-def build_model(kind: str, frames: int) -> nn.Module:
-    """``pokenet``, ``gru`` (Pokenet with a GRU) or ``screwnet``."""
+def build_model(kind: str, frames: int, cues: tuple[str, ...] = MOTION_CUES) -> nn.Module:
+    """``pokenet``, ``gru`` (Pokenet with a GRU) or ``screwnet``, reading the motion ``cues``
+    of ``with_motion`` besides the points."""
     if kind == "pokenet":
-        return Pokenet(frames, "transformer")
+        return Pokenet(frames, "transformer", cues=cues)
     if kind == "gru":
-        return Pokenet(frames, "gru")
+        return Pokenet(frames, "gru", cues=cues)
     if kind == "screwnet":
-        return ScrewNetK(frames)
+        return ScrewNetK(frames, cues=cues)
     raise ValueError(f"unknown model {kind!r} (pokenet, gru or screwnet)")

@@ -20,6 +20,7 @@ from tqdm import tqdm
 
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
+from pipeline.models.networks import MOTION_CUES
 from pipeline.models.targets import Batch, make_batch, take_points
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -187,7 +188,9 @@ def save_checkpoint(model: nn.Module, kind: str, frames: int, path: str | Path, 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(f".{path.name}.tmp")
-    torch.save({"kind": kind, "frames": frames, "state_dict": model.state_dict(), "card": card}, temporary)
+    cues = list(getattr(model, "cues", MOTION_CUES))
+    saved = {"kind": kind, "frames": frames, "cues": cues, "state_dict": model.state_dict(), "card": card}
+    torch.save(saved, temporary)
     temporary.replace(path)
 
 
@@ -199,6 +202,6 @@ def load_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any]]:
         saved = torch.load(Path(path), map_location="cpu", weights_only=False)
     except (OSError, RuntimeError, pickle.UnpicklingError, EOFError) as error:
         raise ValueError(f"{path}: not a readable checkpoint ({error})") from error
-    model = build_model(saved["kind"], int(saved["frames"]))
+    model = build_model(saved["kind"], int(saved["frames"]), tuple(saved.get("cues", MOTION_CUES)))
     model.load_state_dict(saved["state_dict"])
     return model.to(device()).eval(), dict(saved["card"])

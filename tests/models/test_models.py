@@ -79,6 +79,21 @@ def test_the_motion_channels_are_offsets_from_the_nearest_points_of_frame_0_and_
     assert np.abs(channels[:, 1:, :, 3:6]).max() > 0.01  # the panels move: not all zeros
 
 
+def test_each_motion_cue_can_be_left_out() -> None:
+    points = torch.as_tensor(_rows(2)["points"])  # type: ignore[arg-type]
+    both = with_motion(points)
+    torch.testing.assert_close(with_motion(points, ("first",)), both[..., :6], rtol=0, atol=0)
+    before = with_motion(points, ("before",))
+    torch.testing.assert_close(before, torch.cat([both[..., :3], both[..., 6:]], dim=-1), rtol=0, atol=0)
+    assert with_motion(points, ()).shape[-1] == 3
+    for kind in ("pokenet", "gru", "screwnet"):
+        assert build_model(kind, T, ("before",))(points).directions.shape == (len(points), SLOTS, 3)
+    with pytest.raises(ValueError, match="motion cues"):
+        with_motion(points, ("first", "first"))
+    with pytest.raises(ValueError, match="motion cues"):
+        build_model("pokenet", T, ("velocity",))
+
+
 @pytest.mark.parametrize("kind", ["pokenet", "gru", "screwnet"])
 def test_every_head_has_its_shape(kind: str) -> None:
     batch = make_batch(_rows(4))
@@ -221,12 +236,14 @@ def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
     assert float(loss) < 0.05 * first and float(loss) < 0.3, (first, float(loss))
 
 
-def test_a_checkpoint_round_trips(tmp_path: Path) -> None:
-    model = build_model("pokenet", T).eval()
+@pytest.mark.parametrize("kind, cues", [("pokenet", ("first", "before")), ("screwnet", ("first",))])
+def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ...]) -> None:
+    model = build_model(kind, T, cues).eval()
     batch = make_batch(_rows(2))
-    save_checkpoint(model, "pokenet", T, tmp_path / "m" / "model.pt", {"model": "pokenet"})
+    save_checkpoint(model, kind, T, tmp_path / "m" / "model.pt", {"model": kind})
     loaded, card = load_checkpoint(tmp_path / "m" / "model.pt")
-    assert card == {"model": "pokenet"}
+    assert card == {"model": kind}
+    assert loaded.cues == cues  # rebuilt with the motion channels it was trained on
     with torch.no_grad():
         a, b = model(batch.points), loaded(batch.points.to(next(loaded.parameters()).device))
     assert torch.allclose(a.directions, b.directions.cpu())
