@@ -98,6 +98,38 @@ def ingest(path: Path, out: Path) -> float:
     return time.perf_counter() - start
 
 
+def benchmark(frames_short: int, width: int, height: int, work: Path) -> None:
+    """Print the throughput table and the memory ratio, writing the logs under ``work``."""
+    print(f"{frames_short} stereo frames at {width}x{height}, rgb8 + 16UC1 depth")
+    print(f"{'format':<13} {'MB':>6} {'bare MB/s':>10} {'ingest MB/s':>12} {'ratio':>6}")
+    ratios = []
+    for fmt in FORMATS:
+        path = work / f"demo_{fmt}{SUFFIX[fmt]}"
+        write_recording(path, fmt, frames_short, width, height)
+        megabytes = size_of(path) / 1e6
+        bare = megabytes / bare_read(path, fmt)
+        full = megabytes / ingest(path, work / f"frames_{fmt}")
+        ratios.append(full / bare)
+        print(f"{fmt:<13} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f}")
+    print(f"ingest/bare ratio: worst {min(ratios):.2f} (goal >= {RATIO_GOAL})")
+    peaks = []
+    for frames in (frames_short, 10 * frames_short):
+        path = work / f"memory_{frames}.mcap"
+        write_recording(path, "mcap", frames, width, height)
+        result = subprocess.run(
+            [sys.executable, __file__, "--child", str(path), str(work / f"m{frames}")],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        peaks.append(json.loads(result.stdout.strip().splitlines()[-1])["peak_rss_mb"])
+        path.unlink()
+    print(
+        f"peak RSS: {peaks[0]:.0f} MB for {frames_short} frames, {peaks[1]:.0f} MB for {10 * frames_short} "
+        f"frames: {peaks[1] / peaks[0]:.2f}x (goal <= {MEMORY_GOAL}x)"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -111,35 +143,8 @@ def main() -> None:
         ingest(Path(args.child[0]), Path(args.child[1]))
         print(json.dumps({"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
         return
-    work = Path(tempfile.mkdtemp(prefix="oksm-ingest-bench-"))
-    print(f"{args.frames} stereo frames at {args.width}x{args.height}, rgb8 + 16UC1 depth")
-    print(f"{'format':<13} {'MB':>6} {'bare MB/s':>10} {'ingest MB/s':>12} {'ratio':>6}")
-    ratios = []
-    for fmt in FORMATS:
-        path = work / f"demo_{fmt}{SUFFIX[fmt]}"
-        write_recording(path, fmt, args.frames, args.width, args.height)
-        megabytes = size_of(path) / 1e6
-        bare = megabytes / bare_read(path, fmt)
-        full = megabytes / ingest(path, work / f"frames_{fmt}")
-        ratios.append(full / bare)
-        print(f"{fmt:<13} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f}")
-    print(f"ingest/bare ratio: worst {min(ratios):.2f} (goal >= {RATIO_GOAL})")
-    peaks = []
-    for frames in (args.frames, 10 * args.frames):
-        path = work / f"memory_{frames}.mcap"
-        write_recording(path, "mcap", frames, args.width, args.height)
-        result = subprocess.run(
-            [sys.executable, __file__, "--child", str(path), str(work / f"m{frames}")],
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        peaks.append(json.loads(result.stdout.strip().splitlines()[-1])["peak_rss_mb"])
-        path.unlink()
-    print(
-        f"peak RSS: {peaks[0]:.0f} MB for {args.frames} frames, {peaks[1]:.0f} MB for {10 * args.frames} "
-        f"frames: {peaks[1] / peaks[0]:.2f}x (goal <= {MEMORY_GOAL}x)"
-    )
+    with tempfile.TemporaryDirectory(prefix="oksm-ingest-bench-") as work:  # gigabytes of logs: removed after
+        benchmark(args.frames, args.width, args.height, Path(work))
 
 
 if __name__ == "__main__":

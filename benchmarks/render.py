@@ -44,22 +44,23 @@ def child(backend: str, samples: int, width: int, height: int, points: int) -> d
             category = sorted(CATEGORIES)[k % len(CATEGORIES)]
             tasks.append(SampleTask(f"s{k}", category, "procedural", k, "train"))
     renderer = make_renderer(backend)
-    workdir = Path(tempfile.mkdtemp())
-    render_sample(tasks[0], settings, renderer, workdir)  # warm-up: renderer start-up is not per sequence
-    totals = {"build": 0.0, "render": 0.0, "sample": 0.0}
-    rows = []
-    for task in tasks[1:]:
-        sample = render_sample(task, settings, renderer, workdir)
-        rows.append(sample.row)
-        for key in totals:
-            totals[key] += getattr(sample.timings, key)
-    start = time.perf_counter()
-    with DatasetWriter(
-        workdir / "data", "sequence", {"frames": 12, "points": points}, Provenance()
-    ) as writer:
-        for row in rows:
-            writer.write_rows("train", [row])
-    totals["write"] = time.perf_counter() - start
+    with tempfile.TemporaryDirectory(prefix="oksm-render-bench-") as work:  # removed after
+        workdir = Path(work)
+        render_sample(tasks[0], settings, renderer, workdir)  # warm-up: renderer start-up is not per sequence
+        totals = {"build": 0.0, "render": 0.0, "sample": 0.0}
+        rows = []
+        for task in tasks[1:]:
+            sample = render_sample(task, settings, renderer, workdir)
+            rows.append(sample.row)
+            for key in totals:
+                totals[key] += getattr(sample.timings, key)
+        start = time.perf_counter()
+        with DatasetWriter(
+            workdir / "data", "sequence", {"frames": 12, "points": points}, Provenance()
+        ) as writer:
+            for row in rows:
+                writer.write_rows("train", [row])
+        totals["write"] = time.perf_counter() - start
     return totals
 
 
