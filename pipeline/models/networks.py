@@ -38,14 +38,27 @@ class Prediction:
     """(B, K, T) screw translation per frame, normalised (ScrewNet only)."""
 
 
+#: Motion cues a point may carry (``with_motion``): its offset from the nearest point of frame 0
+#: (how far its part has come) and from the nearest point of the frame before (what moves now).
+MOTION_CUES = ("first", "before")
+
+
+def _channels(cues: tuple[str, ...]) -> int:
+    """Channels per point with these ``cues`` (xyz plus 3 per cue); unknown or repeated cues refused."""
+    unknown = sorted(set(cues) - set(MOTION_CUES))
+    if unknown or len(set(cues)) != len(cues):
+        raise ValueError(f"motion cues must be distinct ones of {MOTION_CUES}, not {list(cues)}")
+    return 3 + 3 * len(cues)
+
+
 class PointNetEncoder(nn.Module):
     """PointNet without transforms: a shared per-point MLP (linear layers on the points'
-        channels), a max over the points, then layer norm on the pooled feature. Normalising
-        once per cloud rather than per point (batch norm) trains as well on the normalised
-        inputs, and its forward and backward pass on the CPU is about twice as fast (176 against
-    390 ms for 16 x 12 clouds of 256 points, measured side by side)."""
+    ``channels``: xyz and the motion cues), a max over the points, then layer norm on the
+    pooled feature. Normalising once per cloud rather than per point (batch norm) trains as
+    well on the normalised inputs, and its forward and backward pass on the CPU is about twice
+    as fast (176 against 390 ms for 16 x 12 clouds of 256 points, measured side by side)."""
 
-    def __init__(self, width: int = 256, channels: int = 9) -> None:
+    def __init__(self, width: int = 256, channels: int = _channels(MOTION_CUES)) -> None:
         super().__init__()
         self.mlp = nn.Sequential(
             nn.Linear(channels, 64),
@@ -59,18 +72,6 @@ class PointNetEncoder(nn.Module):
     def forward(self, points: torch.Tensor) -> torch.Tensor:
         """(M, N, channels) clouds (points and their motion, ``with_motion``) to (M, width) features."""
         return self.norm(self.mlp(points).amax(dim=1))
-
-
-#: Motion cues a point may carry (``with_motion``): its offset from the nearest point of frame 0
-#: (how far its part has come) and from the nearest point of the frame before (what moves now).
-MOTION_CUES = ("first", "before")
-
-
-def _channels(cues: tuple[str, ...]) -> int:
-    unknown = sorted(set(cues) - set(MOTION_CUES))
-    if unknown or len(set(cues)) != len(cues):
-        raise ValueError(f"motion cues must be distinct ones of {MOTION_CUES}, not {list(cues)}")
-    return 3 + 3 * len(cues)
 
 
 def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:
