@@ -94,19 +94,15 @@ def with_motion(points: torch.Tensor, cues: tuple[str, ...] = MOTION_CUES) -> to
     CPU (about 40 against 70-85 ms for 16 x 12 clouds of 256 points, side by side); frames 0
     and 1, whose two references are the same cloud, are searched once."""
     _channels(cues)
-    frames = points.shape[1]
     per_frame = []
-    for t in range(frames):
-        since_first = _offset_from(points[:, t], points[:, 0])
-        since_before = since_first if t <= 1 else None
+    for t in range(points.shape[1]):
+        since: dict[int, torch.Tensor] = {}  # offsets by reference frame
         channels = [points[:, t]]
         for cue in cues:
-            if cue == "first":
-                channels.append(since_first)
-            else:
-                if since_before is None:
-                    since_before = _offset_from(points[:, t], points[:, t - 1])
-                channels.append(since_before)
+            reference = 0 if cue == "first" else max(t - 1, 0)
+            if reference not in since:
+                since[reference] = _offset_from(points[:, t], points[:, reference])
+            channels.append(since[reference])
         per_frame.append(torch.cat(channels, dim=-1))
     return torch.stack(per_frame, dim=1)
 
