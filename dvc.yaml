@@ -99,6 +99,7 @@ stages:
     deps:
       - stages/shard_real.py
       - pipeline/groundtruth/samples.py
+      - pipeline/geometry/planes.py
       - pipeline/shards
       - ${shard_real.frames}
       - ${shard_real.groundtruth}

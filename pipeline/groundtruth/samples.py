@@ -1,9 +1,10 @@
 """A recording as a training sample: camera 1's depth cut to the object, 12 frames, FPS, labels.
 
 The object is cut from the scene by a box around every triangulated marker corner of the
-recording (grown by ``margin``), and the floor (the dominant plane, open3d RANSAC) is
-removed. Camera 1 alone is used (documented choice: its depth is registered to the frame
-the OKSM is given in, and fusing camera 2 would add its calibration error to the cloud).
+recording (grown by ``margin``), and the floor (the dominant plane, by a seeded RANSAC so
+that ``dvc repro`` repeats) is removed. Camera 1 alone is used (documented choice: its depth
+is registered to the frame the OKSM is given in, and fusing camera 2 would add its
+calibration error to the cloud).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import open3d as o3d
 from numpy.typing import NDArray
 
 from pipeline.geometry import gravity_rotation
+from pipeline.geometry.planes import dominant_plane
 from pipeline.oksm import OKSM, Joint, oksm_to_dict
 from pipeline.sim.sampling import farthest_point_sample
 
@@ -28,48 +30,32 @@ def backproject(depth: NDArray[np.float32], K: Array) -> Array:
     return np.stack([(u - K[0, 2]) * z / K[0, 0], (v - K[1, 2]) * z / K[1, 1], z], axis=1)
 
 
-#: Seed of open3d's RANSAC draws: unseeded, its plane (so the floor cut and the gravity frame)
-#: differs from run to run, and so would the shards ``dvc repro`` writes from the same frames.
-RANSAC_SEED = 0
-
-
-def _dominant_plane(
-    cloud: o3d.geometry.PointCloud, threshold: float, iterations: int
-) -> tuple[Array, list[int]]:
-    """(a, b, c, d) of open3d's RANSAC plane and its inlier indices, the same on every run."""
-    o3d.utility.random.seed(RANSAC_SEED)
-    plane, inliers = cloud.segment_plane(threshold, 3, iterations)
-    return np.asarray(plane, np.float64), list(inliers)
-
-
 def object_cloud(points: Array, low: Array, high: Array, floor_threshold: float = 0.012) -> Array:
     """Points inside the box [low, high], without the floor.
 
-    The floor is the dominant plane (open3d RANSAC) when it is large, roughly horizontal in
+    The floor is the dominant plane (RANSAC) when it is large, roughly horizontal in
     the image (its normal near camera y: cameras look at objects with little roll) and lies
     below most of the remaining points (larger y in OpenCV axes).
     """
     inside = points[np.all((points >= low) & (points <= high), axis=1)]
     if len(inside) < 100:
         return inside
-    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(inside))
-    plane, inliers = _dominant_plane(cloud, floor_threshold, 200)
-    if len(inliers) < 0.1 * len(inside) or abs(plane[1]) < 0.6:
+    plane, inliers = dominant_plane(inside, floor_threshold, 200)
+    if inliers.sum() < 0.1 * len(inside) or abs(plane[1]) < 0.6:
         return inside
-    mask = np.ones(len(inside), bool)
-    mask[inliers] = False
+    mask = ~inliers
     if mask.any() and inside[~mask, 1].mean() > np.median(inside[mask, 1]):
         return inside[mask]
     return inside
 
 
 def floor_plane(cloud: Array, threshold: float = 0.012) -> Array | None:
-    """The floor: the dominant plane (open3d RANSAC) when it holds a fifth of the points and
-    faces camera y (cameras look at objects with little roll); (a, b, c, d) with the normal
-    pointing up (towards -y), or None."""
+    """The floor: the dominant plane (RANSAC on a 1 cm voxel grid) when it holds a fifth of the
+    points and faces camera y (cameras look at objects with little roll); (a, b, c, d) with
+    the normal pointing up (towards -y), or None."""
     sparse = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cloud)).voxel_down_sample(0.01)
-    plane, inliers = _dominant_plane(sparse, threshold, 300)
-    if len(inliers) < 0.2 * len(sparse.points) or abs(plane[1]) < 0.5:
+    plane, inliers = dominant_plane(np.asarray(sparse.points), threshold, 300)
+    if inliers.sum() < 0.2 * len(sparse.points) or abs(plane[1]) < 0.5:
         return None
     return -plane if plane[1] > 0 else plane
 

@@ -18,14 +18,14 @@ def _scene(seed: int = 0) -> np.ndarray:
 
 def test_the_floor_is_found_facing_up_and_the_same_on_every_call() -> None:
     scene = _scene()
-    planes = [floor_plane(scene) for _ in range(3)]
+    planes = [floor_plane(scene) for _ in range(10)]
     assert all(p is not None for p in planes)
     first = planes[0]
     assert first is not None
     assert axis_angle_deg(first[:3], [0.0, -1.0, 0.0]) < 2.0  # the normal points up (-y)
     assert abs(first[3] / np.linalg.norm(first[:3]) - 1.0) < 0.01  # 1 m below the camera
     for plane in planes[1:]:
-        np.testing.assert_array_equal(plane, first)  # open3d's RANSAC is seeded: dvc repro repeats
+        np.testing.assert_array_equal(plane, first)  # a seeded RANSAC, thread-independent: dvc repro repeats
 
 
 def test_the_object_cut_drops_the_floor_and_repeats() -> None:
