@@ -5,8 +5,9 @@
 Writes synthetic stereo RGB-D recordings in the four formats (textured images, depth in mm),
 then for each: reads every message's raw bytes with the bare reader (rosbags AnyReader, or
 mcap for plain MCAP) and runs the full ingest (decode, pairing, frame-table Parquet write),
-printing MB of log per second and their ratio (goal >= 0.5). Then the peak RSS of ingesting a
-recording ten times longer against the short one (goal <= 1.2x), each in a fresh process.
+printing MB of log per second (the fastest of a few warm passes) and their ratio (goal >=
+0.5). Then the peak RSS of ingesting a recording ten times longer against the short one
+(goal <= 1.2x), each in a fresh process.
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ from pipeline.geometry import make_transform
 from pipeline.recordings.writers import FORMATS, SUFFIX, RecordingWriter
 
 RATIO_GOAL, MEMORY_GOAL = 0.5, 1.2
+#: Timed passes of each reading (after an untimed one); the fastest counts.
+REPEATS = 2
 
 
 def write_recording(path: Path, fmt: str, frames: int, width: int, height: int) -> None:
@@ -107,8 +110,10 @@ def benchmark(frames_short: int, width: int, height: int, work: Path) -> None:
         path = work / f"demo_{fmt}{SUFFIX[fmt]}"
         write_recording(path, fmt, frames_short, width, height)
         megabytes = size_of(path) / 1e6
-        bare = megabytes / bare_read(path, fmt)
-        full = megabytes / ingest(path, work / f"frames_{fmt}")
+        # Best of REPEATS, after one untimed pass of each: the first ingest would otherwise pay
+        # for importing pandas and the shard code (about 0.3 s), and the first read for a cold cache.
+        bare = megabytes / min(bare_read(path, fmt) for _ in range(REPEATS + 1))
+        full = megabytes / min(ingest(path, work / f"frames_{fmt}_{i}") for i in range(REPEATS + 1))
         ratios.append(full / bare)
         print(f"{fmt:<13} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f}")
     print(f"ingest/bare ratio: worst {min(ratios):.2f} (goal >= {RATIO_GOAL})")
