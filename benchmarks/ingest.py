@@ -111,9 +111,10 @@ def benchmark(frames_short: int, width: int, height: int, work: Path) -> None:
         write_recording(path, fmt, frames_short, width, height)
         megabytes = size_of(path) / 1e6
         # Best of REPEATS, after one untimed pass of each: the first ingest would otherwise pay
-        # for importing pandas and the shard code (about 0.3 s), and the first read for a cold cache.
+        # for importing pandas and the shard code (about 0.3 s), and the first read for a cold cache;
+        # each ingest replaces the last one's frame table (the writer swaps its folder in).
         bare = megabytes / min(bare_read(path, fmt) for _ in range(REPEATS + 1))
-        full = megabytes / min(ingest(path, work / f"frames_{fmt}_{i}") for i in range(REPEATS + 1))
+        full = megabytes / min(ingest(path, work / f"frames_{fmt}") for _ in range(REPEATS + 1))
         ratios.append(full / bare)
         print(f"{fmt:<13} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f}")
     print(f"ingest/bare ratio: worst {min(ratios):.2f} (goal >= {RATIO_GOAL})")

@@ -1,4 +1,4 @@
-"""The dominant plane of a cloud by RANSAC, the same on every run and every machine.
+"""The dominant plane of a cloud by RANSAC, the same on every run whatever the thread count.
 
 open3d's ``segment_plane`` draws its samples from threads that share one generator, so even
 seeded it returns a different plane from call to call on a multi-core machine (open3d
