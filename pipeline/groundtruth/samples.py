@@ -43,9 +43,9 @@ def object_cloud(points: Array, low: Array, high: Array, floor_threshold: float 
     plane, inliers = dominant_plane(inside, floor_threshold, 200)
     if inliers.sum() < 0.1 * len(inside) or abs(plane[1]) < 0.6:
         return inside
-    mask = ~inliers
-    if mask.any() and inside[~mask, 1].mean() > np.median(inside[mask, 1]):
-        return inside[mask]
+    rest = ~inliers
+    if rest.any() and inside[inliers, 1].mean() > np.median(inside[rest, 1]):
+        return inside[rest]
     return inside
 
 
