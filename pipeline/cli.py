@@ -129,6 +129,7 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _predict(args: argparse.Namespace) -> int:
+    from pipeline.models.card import trained_points
     from pipeline.models.predict import predict
     from pipeline.models.recording import recording_input
     from pipeline.models.report import plot_oksm
@@ -137,12 +138,13 @@ def _predict(args: argparse.Namespace) -> int:
     from pipeline.recordings.formats import RecordingError
 
     try:
-        model, _ = load_checkpoint(args.model)
+        model, card = load_checkpoint(args.model)
     except (ValueError, FileNotFoundError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    points = args.points or trained_points(card)
     try:
-        sample = recording_input(args.recording, 12, 4 * args.points)
+        sample = recording_input(args.recording, 12, 4 * points)
     except RecordingError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
@@ -153,7 +155,7 @@ def _predict(args: argparse.Namespace) -> int:
         [name],
         [args.category],
         ["prediction"],
-        args.points,
+        points,
         camera_poses=sample.camera_pose[None],
     )[0]
     out = Path(args.out)
@@ -207,7 +209,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     predict.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
     predict.add_argument("--model", type=Path, default=Path("models/real/pokenet/model.pt"))
     predict.add_argument("--out", type=Path, default=Path(), help="folder for the JSON and the PNG")
-    predict.add_argument("--points", type=int, default=256, help="points per frame the model sees")
+    predict.add_argument(
+        "--points", type=int, help="points per frame the model sees (default: as many as it was trained on)"
+    )
     predict.add_argument("--category", default="unknown", help="written into the OKSM (not used to predict)")
     predict.set_defaults(run=_predict)
     args = parser.parse_args(argv)

@@ -14,8 +14,11 @@ import argparse
 import logging
 from pathlib import Path
 
+from torch import nn
+
 from pipeline.evaluation import summarize, write_metrics
 from pipeline.io import atomic_write_text
+from pipeline.models.card import DEFAULT_POINTS, trained_points
 from pipeline.models.evaluate import Evaluated, default_test_sets, evaluate
 from pipeline.models.report import plot_errors, plot_prediction, results_table
 from pipeline.models.train import load_checkpoint
@@ -34,10 +37,15 @@ def main() -> None:
     metrics: dict[str, dict[str, object]] = {}
     results: dict[str, dict[str, list[Evaluated]]] = {s.name: {} for s in sets}
     for name, source in params["models"].items():
-        predictor = "analytic" if source == "analytic" else load_checkpoint(source)[0]
+        predictor: nn.Module | str = "analytic"
+        points = DEFAULT_POINTS
+        if source != "analytic":
+            predictor, card = load_checkpoint(source)
+            points = trained_points(card)
+        points = int(params["points"] or points)  # null: as many as each model was trained on
         metrics[name] = {}
         for test_set in sets:
-            evaluated = evaluate(predictor, test_set, int(params["points"]))
+            evaluated = evaluate(predictor, test_set, points)
             results[test_set.name][name] = evaluated
             metrics[name][test_set.name] = summarize(e.comparison for e in evaluated)
             overall = metrics[name][test_set.name]["overall"]  # type: ignore[index]

@@ -20,6 +20,7 @@ import numpy as np
 
 from pipeline.evaluation import write_metrics
 from pipeline.io import atomic_write_text
+from pipeline.models.card import trained_points
 from pipeline.models.predict import predict
 from pipeline.models.train import load_checkpoint
 from pipeline.params import load_params
@@ -58,7 +59,7 @@ def main() -> None:
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
     params = load_params(args.params, "plan")
     rows = chosen_rows(params["data"], int(params["per_category"]))
-    model, _ = load_checkpoint(params["model"])
+    model, card = load_checkpoint(params["model"])
     predicted = {}
     for row in rows:
         oksm = predict(
@@ -67,6 +68,7 @@ def main() -> None:
             [str(row["sample_id"])],
             [row["category"]],
             ["prediction"],
+            trained_points(card),
             camera_poses=np.asarray(row["camera_pose"])[None],
         )
         predicted[str(row["sample_id"])] = oksm[0]

@@ -64,7 +64,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     tiny = {"epochs": 1, "batch_size": 2, "points": 32}
     params["train"].update(tiny)
     params["finetune"].update(tiny)
-    params["evaluate"].update(points=32)
+    params["evaluate"].update(points=None)  # each model at the 32 points it was trained on
     params["plan"].update(per_category=1, pictures_per_joint=2)
     (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     subprocess.run(["git", "init", "-q"], cwd=work, check=True)

@@ -43,6 +43,16 @@ def model_card(
     }
 
 
+#: Points per frame of a card without the ``points`` param (the models before it was one).
+DEFAULT_POINTS = 256
+
+
+def trained_points(card: dict[str, Any]) -> int:
+    """Points per frame the card's model was trained on: what it should see when it predicts
+    (its motion channels are offsets to nearest points, which shrink as clouds get denser)."""
+    return int(card.get("params", {}).get("points", DEFAULT_POINTS))
+
+
 def write_card(folder: str | Path, card: dict[str, Any]) -> None:
     """``card.json`` and a readable ``card.md`` in ``folder``."""
     folder = Path(folder)

@@ -41,9 +41,10 @@ class TrainConfig:
     """Passes over the training split."""
     batch_size: int = 16
     """Samples per step."""
-    points: int = 256
+    points: int = 128
     """Points per frame the model sees: a random subset of the shard's cloud (fresh each step
-    in training, fixed by seed 0 in evaluation); a quarter of 1024 trains five times faster."""
+    in training, fixed by seed 0 in evaluation); an eighth of 1024 steps twice as fast as a
+    quarter, and in a fixed time the extra steps fit positions better than the extra points."""
     learning_rate: float = 1e-3
     """Peak AdamW learning rate."""
     weight_decay: float = 1e-4

@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from pipeline.geometry import make_transform
 from pipeline.models.augment import AugmentConfig, augment
+from pipeline.models.card import DEFAULT_POINTS, trained_points
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import Prediction, build_model, with_motion
 from pipeline.models.predict import to_oksms
@@ -240,9 +241,11 @@ def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
 def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ...]) -> None:
     model = build_model(kind, T, cues).eval()
     batch = make_batch(_rows(2))
-    save_checkpoint(model, kind, T, tmp_path / "m" / "model.pt", {"model": kind})
+    save_checkpoint(model, kind, T, tmp_path / "m" / "model.pt", {"model": kind, "params": {"points": 64}})
     loaded, card = load_checkpoint(tmp_path / "m" / "model.pt")
-    assert card == {"model": kind}
+    assert card == {"model": kind, "params": {"points": 64}}
+    assert trained_points(card) == 64  # what plan, evaluate and the CLI feed it
+    assert trained_points({"model": kind}) == DEFAULT_POINTS  # cards from before the param
     assert loaded.cues == cues  # rebuilt with the motion channels it was trained on
     with torch.no_grad():
         a, b = model(batch.points), loaded(batch.points.to(next(loaded.parameters()).device))
