@@ -43,7 +43,7 @@ def model_card(
     }
 
 
-#: Points per frame of a card without the ``points`` param (the models before it was one).
+#: Points per frame assumed when a card does not record them (a checkpoint saved without its params).
 DEFAULT_POINTS = 256
 
 
