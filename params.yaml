@@ -107,8 +107,10 @@ train:
                                #   steps twice as fast as 256, and twice the steps beat twice the points
                                #   (sim_test 5.8° / 6.2 cm against 5.2° / 9.4 cm at 256 and 50 epochs)
   motion_cues:                 # per model, the motion channels each point carries besides itself (networks.with_motion):
-    pokenet: [first, before]   #   first: offset from the nearest point of frame 0; before: from that of the frame before
-    gru: [first, before]       # the ablation keeps Pokenet's inputs (with first alone: 26.6° on sim_test, no better)
+    pokenet: [first]           #   first: offset from the nearest point of frame 0; before: from that of the frame before
+                               #   (at 1800 steps on 128 points, 300 extra objects: first 3.8° / 5.9 cm, order 0.90;
+                               #   first and before 5.0° / 6.6 cm, order 0.88)
+    gru: [first]               # the ablation keeps Pokenet's inputs
     screwnet: [first]          # 5.7° on sim_test against 14.6° with both (drawers 8° against 68°), side by side
   learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay
   weight_decay: 0.0001

@@ -1,14 +1,15 @@
 """Training and inference speed of the models, and the data loader against the model.
 
-    python benchmarks/train.py [--data data/shards/sim] [--batches 20]
+    python benchmarks/train.py [--data data/shards/sim] [--batches 20] [--params params.yaml]
 
-Prints, for each model: training samples per second (forward, backward, step); the loader's
-throughput alone (shard stream, targets, point subset, augmentation) against what the model
-consumes, as a ratio (goal >= 3: the loader is never the bottleneck); and inference
-milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone and with the
-input's preparation (object frame, front estimate, normalisation: ``make_batch``). The
-loader is timed on a first pass, before the front estimates are remembered (the slowest
-case, the first epoch), and on a second one (every later epoch). Needs the simulated shards
+Prints, for each model (batch, points and motion cues from the params' ``train`` block):
+training samples per second (forward, backward, step); the loader's throughput alone (shard
+stream, targets, point subset, augmentation) against what the model consumes, as a ratio
+(goal >= 3: the loader is never the bottleneck); and inference milliseconds per sequence at
+batch 1 on the CPU (goal <= 20 ms), the model alone and with the input's preparation (object
+frame, front estimate, normalisation: ``make_batch``). The loader is timed on a first pass,
+before the front estimates are remembered (the slowest case, the first epoch), and on a
+second one (every later epoch). Needs the simulated shards
 (`dvc repro render_sim`).
 """
 
@@ -24,6 +25,7 @@ from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import build_model
 from pipeline.models.targets import Batch, make_batch, take_points
 from pipeline.models.train import COLUMNS, TrainConfig, batches, iterate_batches
+from pipeline.params import load_params
 from pipeline.shards.torch_dataset import ShardStream
 
 LOADER_GOAL, INFERENCE_GOAL_MS = 3.0, 20.0
@@ -51,9 +53,13 @@ def main() -> None:
     )
     parser.add_argument("--data", default="data/shards/sim")
     parser.add_argument("--batches", type=int, default=20)
+    parser.add_argument("--params", default="params.yaml", help="its train block: batch, points, motion cues")
     args = parser.parse_args()
     torch.manual_seed(0)
-    config = TrainConfig(augment=AugmentConfig())
+    params = load_params(args.params, "train")
+    config = TrainConfig(
+        batch_size=int(params["batch_size"]), points=int(params["points"]), augment=AugmentConfig()
+    )
     loading, made = loader_rate(args.data, config, args.batches)
     warm, _ = loader_rate(args.data, config, args.batches)  # the front estimates now remembered
     frames = made[0].points.shape[1]
@@ -67,7 +73,7 @@ def main() -> None:
     row = next(iter(stream))
     worst_ratio, worst_ms = float("inf"), 0.0
     for kind in ("pokenet", "gru", "screwnet"):
-        model = build_model(kind, frames)
+        model = build_model(kind, frames, tuple(params["motion_cues"][kind]))
         optimiser = torch.optim.AdamW(model.parameters())
         samples = 0
         start = time.perf_counter()
