@@ -101,11 +101,11 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 100                  # 1800 steps of 16 (about 4.5 min per model on 2 cores)
+  epochs: 100                  # 1800 steps of 16 (3.5-4 min per model on 2 cores)
   batch_size: 16
   points: 128                  # points per frame the model sees (a random subset of the shards' 1024): 128
                                #   steps twice as fast as 256, and twice the steps beat twice the points
-                               #   (sim_test 5.8° / 6.2 cm against 5.2° / 9.4 cm at 256 and 50 epochs)
+                               #   (both cues: sim_test 5.8° / 6.2 cm against 5.2° / 9.4 cm at 256 and 50 epochs)
   motion_cues:                 # per model, the motion channels each point carries besides itself (networks.with_motion):
     pokenet: [first]           #   first: offset from the nearest point of frame 0; before: from that of the frame before
                                #   (at 1800 steps on 128 points, 300 extra objects: first 3.8° / 5.9 cm, order 0.90;
