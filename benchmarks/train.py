@@ -20,7 +20,8 @@ import time
 
 import torch
 
-from pipeline.models.augment import AugmentConfig, augment
+from pipeline.models.augment import augment
+from pipeline.models.job import train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import build_model
 from pipeline.models.targets import Batch, make_batch, take_points
@@ -57,9 +58,7 @@ def main() -> None:
     args = parser.parse_args()
     torch.manual_seed(0)
     params = load_params(args.params, "train")
-    config = TrainConfig(
-        batch_size=int(params["batch_size"]), points=int(params["points"]), augment=AugmentConfig()
-    )
+    config = train_config(params, "pokenet")  # batch, points and augmentation are the same for all
     loading, made = loader_rate(args.data, config, args.batches)
     warm, _ = loader_rate(args.data, config, args.batches)  # the front estimates now remembered
     frames = made[0].points.shape[1]

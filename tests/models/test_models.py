@@ -245,7 +245,7 @@ def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ..
     loaded, card = load_checkpoint(tmp_path / "m" / "model.pt")
     assert card == {"model": kind, "params": {"points": 64}}
     assert trained_points(card) == 64  # what plan, evaluate and the CLI feed it
-    assert trained_points({"model": kind}) == DEFAULT_POINTS  # cards from before the param
+    assert trained_points({"model": kind}) == DEFAULT_POINTS  # a card without its params
     assert loaded.cues == cues  # rebuilt with the motion channels it was trained on
     with torch.no_grad():
         a, b = model(batch.points), loaded(batch.points.to(next(loaded.parameters()).device))
