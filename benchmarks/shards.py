@@ -54,6 +54,7 @@ def _rows(count: int, points: int) -> list[dict[str, object]]:
             "camera_intrinsics": np.eye(3, dtype=np.float32),
             "image_size": np.array([320, 240], np.int32),
             "camera_pose": np.eye(4, dtype=np.float32),
+            "front_yaw": 0.0,
             "oksm": oksm,
         }
         for i in range(count)

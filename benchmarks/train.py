@@ -1,16 +1,15 @@
 """Training and inference speed of the models, and the data loader against the model.
 
-    python benchmarks/train.py [--data data/shards/sim] [--batches 20] [--params params.yaml]
+    python benchmarks/train.py [--data data/shards/sim] [--batches 40] [--params params.yaml]
 
 Prints, for each model (batch, points and motion cues from the params' ``train`` block):
 training samples per second (forward, backward, step); the loader's throughput alone (shard
 stream, targets, point subset, augmentation) against what the model consumes, as a ratio
-(goal >= 3: the loader is never the bottleneck); and inference milliseconds per sequence at
-batch 1 on the CPU (goal <= 20 ms), the model alone and with the input's preparation (object
-frame, front estimate, normalisation: ``make_batch``). The loader is timed on a first pass,
-before the front estimates are remembered (the slowest case, the first epoch), and on a
-second one (every later epoch). Needs the simulated shards
-(`dvc repro render_sim`).
+(goal >= 3: the loader is never the bottleneck), both timed after a warm-up; and inference
+milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone and with
+the input's preparation (object frame, front estimate, normalisation: ``make_batch``, the
+front estimated as for a raw recording since the row's stored ``front_yaw`` is left out).
+Needs the simulated shards (`dvc repro render_sim`).
 """
 
 from __future__ import annotations
@@ -53,22 +52,22 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--data", default="data/shards/sim")
-    parser.add_argument("--batches", type=int, default=20)
+    parser.add_argument("--batches", type=int, default=40)
     parser.add_argument("--params", default="params.yaml", help="its train block: batch, points, motion cues")
     args = parser.parse_args()
     torch.manual_seed(0)
     params = load_params(args.params, "train")
     config = train_config(params, "pokenet")  # batch, points and augmentation are the same for all
+    loader_rate(args.data, config, 2)  # warm-up: imports, first torch calls, page cache
     loading, made = loader_rate(args.data, config, args.batches)
-    warm, _ = loader_rate(args.data, config, args.batches)  # the front estimates now remembered
     frames = made[0].points.shape[1]
     threads = torch.get_num_threads()
     print(f"batch {config.batch_size}, {config.points} points per frame, {frames} frames, {threads} threads")
-    print(f"loader alone: {loading:.0f} samples/s on a first pass, {warm:.0f} on later ones")
-    header = ("model", "train samples/s", "loader/model", "later", "infer ms/seq", "+ input")
-    print("{:<10} {:>16} {:>13} {:>6} {:>13} {:>8}".format(*header))
-    # Raw and unprepared; without its sample id, so that every call estimates the front again.
-    stream = ShardStream(args.data, "test", columns=[c for c in COLUMNS if c != "sample_id"], batch_size=1)
+    print(f"loader alone: {loading:.0f} samples/s")
+    header = ("model", "train samples/s", "loader/model", "infer ms/seq", "+ input")
+    print("{:<10} {:>16} {:>13} {:>13} {:>8}".format(*header))
+    # Raw and unprepared, without its stored front: every call estimates the front again.
+    stream = ShardStream(args.data, "test", columns=[c for c in COLUMNS if c != "front_yaw"], batch_size=1)
     row = next(iter(stream))
     worst_ratio, worst_ms = float("inf"), 0.0
     for kind in ("pokenet", "gru", "screwnet"):
@@ -76,7 +75,9 @@ def main() -> None:
         optimiser = torch.optim.AdamW(model.parameters())
         samples = 0
         start = time.perf_counter()
-        for batch in made:
+        for step, batch in enumerate(made):
+            if step == 1:  # the first step (allocations, first kernels) is a warm-up
+                samples, start = 0, time.perf_counter()
             loss = total_loss(loss_terms(model(batch.points), batch), LossWeights())
             optimiser.zero_grad()
             loss.backward()  # type: ignore[no-untyped-call]
@@ -99,9 +100,8 @@ def main() -> None:
                 model(take_points(make_batch(row), config.points, torch.Generator()).points)
         full_ms = (time.perf_counter() - start) / runs * 1000
         worst_ratio, worst_ms = min(worst_ratio, loading / training), max(worst_ms, full_ms)
-        ratios = f"{loading / training:13.1f} {warm / training:6.1f}"
-        print(f"{kind:<10} {training:16.0f} {ratios} {ms:13.1f} {full_ms:8.1f}")
-    print(f"loader/model: worst {worst_ratio:.1f} on a first pass (goal >= {LOADER_GOAL})")
+        print(f"{kind:<10} {training:16.0f} {loading / training:13.1f} {ms:13.1f} {full_ms:8.1f}")
+    print(f"loader/model: worst {worst_ratio:.1f} (goal >= {LOADER_GOAL})")
     print(f"inference at batch 1 with its input: worst {worst_ms:.1f} ms (goal <= {INFERENCE_GOAL_MS})")
 
 

@@ -32,7 +32,7 @@ from pipeline.planning.trial import TrialConfig, report, run_trials, summarise
 from pipeline.shards.reader import open_dataset
 
 log = logging.getLogger("plan")
-COLUMNS = ["sample_id", "category", "source", "seed", "camera_pose", "points", "oksm"]
+COLUMNS = ["sample_id", "category", "source", "seed", "camera_pose", "front_yaw", "points", "oksm"]
 
 
 def chosen_rows(root: str, per_category: int) -> list[dict[str, Any]]:
@@ -70,6 +70,7 @@ def main() -> None:
             ["prediction"],
             trained_points(card),
             camera_poses=np.asarray(row["camera_pose"])[None],
+            front_yaws=np.array([row["front_yaw"]]),
         )
         predicted[str(row["sample_id"])] = oksm[0]
     robot = params["robot"]

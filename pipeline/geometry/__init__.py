@@ -7,6 +7,7 @@ from pipeline.geometry.lines import (
     unit,
 )
 from pipeline.geometry.transforms import (
+    gravity_frame,
     gravity_rotation,
     invert,
     make_transform,
@@ -17,6 +18,7 @@ from pipeline.geometry.transforms import (
 
 __all__ = [
     "axis_angle_deg",
+    "gravity_frame",
     "gravity_rotation",
     "invert",
     "make_transform",

@@ -21,6 +21,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
+from pipeline.geometry.transforms import gravity_frame
+
 Array = NDArray[np.float64]
 
 
@@ -73,6 +75,18 @@ def front_yaw(
     if along[1] > 2 * along[0] and along[1] > decisive_share * moved.sum():
         return float(math.remainder(beside, 2 * math.pi))
     return float(math.remainder(nearest, 2 * math.pi))
+
+
+def sequence_front_yaw(points: ArrayLike, world_from_camera: ArrayLike | None) -> float:
+    """The front yaw (radians) of a camera-frame sequence ``points`` (T, N, 3) in its gravity
+    frame (``gravity_frame`` of ``world_from_camera``); NaN where the clouds do not tell it.
+
+    This is the ``sequence`` table's ``front_yaw`` column, estimated once when a sample is
+    written so that loaders need not estimate it every epoch. Pass the points and the pose
+    as stored (float32) to get exactly what a reader would estimate from the row."""
+    gravity = gravity_frame(world_from_camera)
+    found = front_yaw(np.asarray(points, np.float64) @ gravity.T)
+    return math.nan if found is None else found
 
 
 def _moved(first: Array, later: Array, share: float) -> NDArray[np.bool_]:

@@ -37,6 +37,18 @@ def gravity_rotation(up: ArrayLike) -> Array:
     return np.stack([x, np.cross(z, x), z])
 
 
+def gravity_frame(world_from_camera: ArrayLike | None) -> Array:
+    """(3, 3) rotation from a camera frame to a frame whose z is up (world z of the
+    ``world_from_camera`` pose) and whose x is the camera's x made horizontal; the camera's -y
+    is up when no pose is known (None, or an identity pose: one nobody knew)."""
+    up = np.array([0.0, -1.0, 0.0])
+    if world_from_camera is not None:
+        pose = np.asarray(world_from_camera, np.float64).reshape(4, 4)
+        if not np.allclose(pose[:3, :3], np.eye(3)):
+            up = pose[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+    return gravity_rotation(up)
+
+
 def invert(transform: ArrayLike) -> Array:
     """Inverse of rigid transforms (..., 4, 4)."""
     T = np.asarray(transform, dtype=np.float64)

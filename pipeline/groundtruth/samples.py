@@ -16,6 +16,7 @@ import open3d as o3d
 from numpy.typing import NDArray
 
 from pipeline.geometry import gravity_rotation
+from pipeline.geometry.front import sequence_front_yaw
 from pipeline.geometry.planes import dominant_plane
 from pipeline.oksm import OKSM, Joint, oksm_to_dict
 from pipeline.sim.sampling import farthest_point_sample
@@ -112,12 +113,14 @@ def recording_sample(
         clouds[k], _ = farthest_point_sample(cloud, np.full(len(cloud), -1, np.int16), points, rng)
     labels = subsample_oksm(oksm, chosen)
     height, width = depths[0].shape
+    pose = (gravity_pose(plane[:3]) if plane is not None else np.eye(4)).astype(np.float32)
     return {
         "dof": labels.dof,
         "points": clouds,
         "point_link": np.full((frames, points), -1, np.int16),
         "camera_intrinsics": K.astype(np.float32),
         "image_size": np.array([width, height], np.int32),
-        "camera_pose": (gravity_pose(plane[:3]) if plane is not None else np.eye(4)).astype(np.float32),
+        "camera_pose": pose,
+        "front_yaw": sequence_front_yaw(clouds, pose),
         "oksm": oksm_to_dict(labels),
     }, chosen

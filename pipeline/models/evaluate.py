@@ -96,6 +96,7 @@ def evaluate(
                     points,
                     generator,
                     np.array(rows["camera_pose"]),
+                    np.array(rows["front_yaw"]),
                 )
             for k, (p, t) in enumerate(zip(predicted, truths, strict=True)):
                 results.append(

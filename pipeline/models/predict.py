@@ -53,14 +53,18 @@ def predict(
     count: int = 256,
     generator: torch.Generator | None = None,
     camera_poses: np.ndarray | None = None,
+    front_yaws: np.ndarray | None = None,
 ) -> list[OKSM]:
     """OKSMs (camera frame) of point sequences ``points`` (B, T, N, 3), camera frame, metres:
     ``count`` points per frame drawn from ``generator`` (seed 0 when None), the model in eval
-    mode; ``camera_poses`` (B, 4, 4) give gravity (world z up; None: the camera's -y is up)."""
+    mode; ``camera_poses`` (B, 4, 4) give gravity (world z up; None: the camera's -y is up),
+    ``front_yaws`` (B,) the fronts stored with shard rows (None: estimated here)."""
     tensor = torch.from_numpy(np.ascontiguousarray(points, np.float32))
     rows: dict[str, object] = {"points": tensor, "oksm": [{"joints": []}] * len(tensor)}
     if camera_poses is not None:
         rows["camera_pose"] = np.asarray(camera_poses)
+    if front_yaws is not None:
+        rows["front_yaw"] = np.asarray(front_yaws, np.float64)
     batch = make_batch(rows)
     batch = take_points(batch, count, generator or torch.Generator().manual_seed(0))
     device = next(model.parameters()).device

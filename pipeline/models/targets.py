@@ -3,26 +3,27 @@
 Input normalisation (documented choice): every sequence is turned into the object's own
 frame as far as the clouds tell it: z up (gravity), x the outward normal of the object's
 front (``geometry.front_yaw``: its faces from the surface normals, the front from where the
-parts move or else from the camera), centred on the centroid of its frame-0 points and
-scaled by their largest distance from it. Objects from a laptop to a fridge then fill the
-same unit ball, hinges are vertical and drawers slide along x whatever the camera's pose,
-which leaves the network the mechanism rather than the viewpoint to learn. Gravity comes from
-the row's ``camera_pose`` (world z up: the simulator's world; for recordings, the floor
-plane); without one, the camera's -y is taken as up. Directions and positions are turned
-alike, positions and prismatic states scaled, and predictions are mapped back to the camera
-frame.
+parts move or else from the camera; estimated once when a row is written, its ``front_yaw``),
+centred on the centroid of its frame-0 points and scaled by their largest distance from it.
+Objects from a laptop to a fridge then fill the same unit ball, hinges are vertical and
+drawers slide along x whatever the camera's pose, which leaves the network the mechanism
+rather than the viewpoint to learn. Gravity comes from the row's ``camera_pose`` (world z up:
+the simulator's world; for recordings, the floor plane); without one, the camera's -y is
+taken as up. Directions and positions are turned alike, positions and prismatic states
+scaled, and predictions are mapped back to the camera frame.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import torch
 
-from pipeline.geometry import gravity_rotation
-from pipeline.geometry.front import front_yaw, yaw_rotation
+from pipeline.geometry import gravity_frame
+from pipeline.geometry.front import sequence_front_yaw, yaw_rotation
 
 #: Joint slots per sample: joints beyond these are not predicted.
 SLOTS = 3
@@ -75,49 +76,30 @@ def onset(states: np.ndarray) -> float:
     return float(moving[0]) / max(len(states) - 1, 1) if moving.size else 1.0
 
 
-def gravity_frame(world_from_camera: np.ndarray | None) -> np.ndarray:
-    """(3, 3) rotation from the camera frame to a frame whose z is up (world z) and whose x is
-    the camera's x made horizontal; the camera's -y is up when no pose is known."""
-    up = np.array([0.0, -1.0, 0.0])
-    if world_from_camera is not None:
-        pose = np.asarray(world_from_camera, np.float64).reshape(4, 4)
-        if not np.allclose(pose[:3, :3], np.eye(3)):  # identity: a pose nobody knew
-            up = pose[:3, :3].T @ np.array([0.0, 0.0, 1.0])
-    return gravity_rotation(up)
-
-
-#: Front yaws already estimated, by sample id and first point: training sees every sample
-#: once per epoch, and the estimate (a few ms) would otherwise be repeated each time.
-_front_yaws: dict[str, float] = {}
-
-
 def object_frame(
-    world_from_camera: np.ndarray | None, sequence: np.ndarray, sample_id: str | None = None
+    world_from_camera: np.ndarray | None, sequence: np.ndarray, yaw: float | None = None
 ) -> np.ndarray:
     """(3, 3) rotation from the camera frame to the object's frame: ``gravity_frame`` turned
-    about z so that x is the front's outward normal (``front_yaw`` on ``sequence``, (T, N, 3)
-    camera-frame points); the gravity frame alone where the front cannot be told."""
-    gravity = gravity_frame(world_from_camera)
-    yaw = _front_yaws.get(sample_id) if sample_id is not None else None
+    about z so that x is the front's outward normal at ``yaw`` (the row's stored
+    ``front_yaw``; estimated from ``sequence``, (T, N, 3) camera-frame points, when None); the
+    gravity frame alone where the front cannot be told (NaN)."""
     if yaw is None:
-        found = front_yaw(np.asarray(sequence, np.float64) @ gravity.T)
-        yaw = 0.0 if found is None else found
-        if sample_id is not None and len(_front_yaws) < 1_000_000:
-            _front_yaws[sample_id] = yaw
-    return yaw_rotation(yaw) @ gravity
+        yaw = sequence_front_yaw(sequence, world_from_camera)
+    return yaw_rotation(0.0 if math.isnan(yaw) else yaw) @ gravity_frame(world_from_camera)
 
 
 def make_batch(rows: dict[str, Any]) -> Batch:
     """A ``Batch`` from a ShardStream batch (``points`` tensor, ``oksm`` dicts and, when
-    present, ``camera_pose`` for gravity and ``sample_id`` to remember each front)."""
+    present, ``camera_pose`` for gravity and ``front_yaw``, the front estimated when the
+    shards were written; without it each front is estimated here, a few ms per sample)."""
     points = rows["points"].to(torch.float32)
     B, T = points.shape[:2]
-    poses, ids = rows.get("camera_pose"), rows.get("sample_id")
+    poses, yaws = rows.get("camera_pose"), rows.get("front_yaw")
     frames = [
         object_frame(
             None if poses is None else np.asarray(poses[b]),
             points[b].numpy(),
-            None if ids is None else f"{ids[b]}@{points[b, 0, 0].tolist()}",
+            None if yaws is None else float(yaws[b]),
         )
         for b in range(B)
     ]

@@ -28,7 +28,20 @@ from pipeline.shards.torch_dataset import ShardStream
 
 log = logging.getLogger(__name__)
 #: Columns a model reads from a ``sequence`` shard.
-COLUMNS = ["sample_id", "object_id", "category", "source", "points", "point_link", "oksm", "camera_pose"]
+COLUMNS = [
+    "sample_id",
+    "object_id",
+    "category",
+    "source",
+    "points",
+    "point_link",
+    "oksm",
+    "camera_pose",
+    "front_yaw",
+]
+#: The columns ``make_batch`` reads: all that training and validation stream (the ids,
+#: ``point_link`` and the strings cost decoding time and no model input).
+BATCH_COLUMNS = ["points", "oksm", "camera_pose", "front_yaw"]
 
 
 @dataclass(frozen=True)
@@ -70,7 +83,7 @@ def batches(root: str | Path, split: str, batch_size: int, shuffle: bool, seed: 
     """A stream of ``Batch`` objects from a split of a sequence dataset."""
     return ShardStream(
         open_dataset(root, split),
-        columns=COLUMNS,
+        columns=BATCH_COLUMNS,
         batch_size=batch_size,
         shuffle=shuffle,
         seed=seed,

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.geometry.front import sequence_front_yaw
 from pipeline.oksm import oksm_to_dict
 from pipeline.sim import demonstration, partnet, procedural
 from pipeline.sim.camera import CameraConfig
@@ -150,6 +151,8 @@ def render_sample(
             xyz, labels, settings.points, noise_rng, settings.presample
         )
     oksm = camera_oksm(obj, demo, world_from_camera)
+    camera_pose = world_from_camera.astype(np.float32)
+    front = sequence_front_yaw(points, camera_pose)  # from the stored values, as a reader would
     timings.sample = time.perf_counter() - start
     row = {
         "sample_id": task.sample_id,
@@ -163,7 +166,8 @@ def render_sample(
         "point_link": point_link,
         "camera_intrinsics": settings.camera.intrinsics().astype(np.float32),
         "image_size": np.array([settings.camera.width, settings.camera.height], np.int32),
-        "camera_pose": world_from_camera.astype(np.float32),
+        "camera_pose": camera_pose,
+        "front_yaw": front,
         "oksm": oksm_to_dict(oksm),
     }
     return RenderedSample(row, frames, obj, demo, timings)

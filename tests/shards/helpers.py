@@ -37,6 +37,7 @@ def sample_rows(count: int, seed: int = 0, points: int = 64, start: int = 0) -> 
                 "camera_intrinsics": np.array([[300, 0, 160], [0, 300, 120], [0, 0, 1]], np.float32),
                 "image_size": np.array([320, 240], np.int32),
                 "camera_pose": np.eye(4, dtype=np.float32),
+                "front_yaw": 0.0,
                 "oksm": oksm_to_dict(oksm),
             }
         )

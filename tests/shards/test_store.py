@@ -75,7 +75,7 @@ def test_round_trip_rolls_shards_and_keeps_rows(dataset_root: Path) -> None:
 def test_metadata_carries_schema_and_provenance(dataset_root: Path) -> None:
     dataset = open_dataset(dataset_root)
     metadata = dataset.schema.metadata
-    assert metadata[META_SCHEMA_VERSION] == b"1"
+    assert metadata[META_SCHEMA_VERSION] == str(load_schema("sequence").version).encode()
     provenance = Provenance.from_json(metadata[META_PROVENANCE])
     assert provenance.inputs == {"raw/a.bag": "abc"}
     assert provenance.params == {"points": 64}
@@ -88,7 +88,7 @@ def test_info_and_stats_beside_the_data(dataset_root: Path) -> None:
     assert info.splits["train"].samples == 90 and info.splits["val"].samples == 6
     assert info.splits["train"].per_category == {"drawer": 30, "fridge": 30, "microwave": 30}
     assert info.shapes["points"] == [12, 64, 3]
-    assert info.schema_version == 1
+    assert info.schema_version == load_schema("sequence").version
     stats = json.loads((dataset_root / "meta" / "stats.json").read_text())
     points = stats["train"]["points"]
     assert points["count"] == 90 * 12 * 64
@@ -138,8 +138,9 @@ def test_wrong_version_and_missing_column_are_refused(tmp_path: Path, dataset_ro
     table = pq.read_table(source)
     old = table.replace_schema_metadata({**table.schema.metadata, META_SCHEMA_VERSION: b"0"})
     pq.write_table(old, tmp_path / "old.parquet")
+    newest = load_schema("sequence").version
     with pytest.raises(
-        ShardError, match=r"old.parquet: schema 'sequence' version 0, this reader needs version 1"
+        ShardError, match=rf"old.parquet: schema 'sequence' version 0, this reader needs version {newest}"
     ):
         check_shard(tmp_path / "old.parquet", "sequence")
     dropped = table.drop_columns(["point_link"]).replace_schema_metadata(table.schema.metadata)

@@ -10,11 +10,17 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
+import torch
 import yaml
 
+from pipeline.geometry.front import sequence_front_yaw
+from pipeline.models.targets import make_batch
+from pipeline.models.train import COLUMNS
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.reader import open_dataset
+from pipeline.shards.torch_dataset import ShardStream
 from pipeline.shards.writer import DatasetWriter
 from pipeline.sim.camera import CameraConfig
 from pipeline.sim.dataset import SimDatasetConfig, plan_tasks, render_dataset
@@ -72,6 +78,27 @@ def test_same_params_same_content_whatever_the_worker_count(tmp_path: Path) -> N
     assert _write(replace(config, seed=5, workers=1), tmp_path / "c") != first
     frame = open_dataset(tmp_path / "a").to_pandas(["sample_id", "split"])
     assert list(frame.sample_id) == sorted(frame.sample_id, key=list(frame.sample_id).index)  # plan order
+
+
+def test_the_stored_front_is_what_a_reader_would_estimate_from_the_row(tmp_path: Path) -> None:
+    """``front_yaw`` is estimated when a row is written, from its points and pose as stored
+    (float32): the object frame a loader builds from it is the one it would build by
+    estimating the front itself, and the drawer's and fridge's fronts are found."""
+    require_sapien()
+    config = SimDatasetConfig(
+        per_category={"drawer": 1, "fridge": 1, "laptop": 1}, backend="sapien", settings=TINY
+    )
+    root = tmp_path / "d"
+    _write(config, root)
+    rows = next(iter(ShardStream(root, "train", columns=COLUMNS, batch_size=8)))
+    for points, pose, stored in zip(rows["points"], rows["camera_pose"], rows["front_yaw"], strict=True):
+        found = sequence_front_yaw(points.numpy(), pose.numpy())
+        assert float(stored) == found or (np.isnan(found) and np.isnan(float(stored)))
+    categories = list(rows["category"])
+    for category in ("drawer", "fridge"):
+        assert np.isfinite(float(rows["front_yaw"][categories.index(category)]))
+    estimated = make_batch({k: v for k, v in rows.items() if k != "front_yaw"})
+    assert torch.equal(make_batch(rows).rotation, estimated.rotation)
 
 
 def _stage_params(tmp_path: Path, **overrides: Any) -> Path:
