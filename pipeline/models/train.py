@@ -27,7 +27,8 @@ from pipeline.shards.reader import open_dataset
 from pipeline.shards.torch_dataset import ShardStream
 
 log = logging.getLogger(__name__)
-#: Columns a model reads from a ``sequence`` shard.
+#: Columns evaluation reads from a ``sequence`` shard: the model inputs, the ids and
+#: categories of the reports, and ``point_link`` for the analytic reference.
 COLUMNS = [
     "sample_id",
     "object_id",
