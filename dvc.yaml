@@ -23,7 +23,9 @@ stages:
       - stages/render_sim.py
       - pipeline/sim
       - pipeline/shards
-      - schemas/sequence.v1.json
+      - pipeline/geometry/front.py
+      - pipeline/geometry/transforms.py
+      - schemas/sequence.v2.json
       - schemas/oksm.v1.json
       - ${render_sim.partnet_dirs[0]}
     params:
@@ -100,7 +102,10 @@ stages:
       - stages/shard_real.py
       - pipeline/groundtruth/samples.py
       - pipeline/geometry/planes.py
+      - pipeline/geometry/front.py
+      - pipeline/geometry/transforms.py
       - pipeline/shards
+      - schemas/sequence.v2.json
       - ${shard_real.frames}
       - ${shard_real.groundtruth}
     params:
@@ -116,6 +121,7 @@ stages:
         - stages/train_sim.py
         - pipeline/models
         - pipeline/geometry/front.py
+        - pipeline/geometry/transforms.py
         - ${train.data}
       params:
         - train
@@ -131,6 +137,7 @@ stages:
       - stages/finetune.py
       - pipeline/models
       - pipeline/geometry/front.py
+      - pipeline/geometry/transforms.py
       - ${finetune.init}
       - ${finetune.data}
     params:
@@ -147,6 +154,7 @@ stages:
       - stages/evaluate.py
       - pipeline/models
       - pipeline/geometry/front.py
+      - pipeline/geometry/transforms.py
       - pipeline/evaluation
       - ${train.output}/pokenet
       - ${train.output}/gru
@@ -169,6 +177,9 @@ stages:
     deps:
       - stages/plan.py
       - pipeline/planning
+      - pipeline/models
+      - pipeline/geometry/front.py
+      - pipeline/geometry/transforms.py
       - ${plan.model}
       - ${plan.data}
     params:
