@@ -23,8 +23,8 @@ from pipeline.models.augment import augment
 from pipeline.models.job import train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import build_model
-from pipeline.models.targets import Batch, make_batch, take_points
-from pipeline.models.train import COLUMNS, TrainConfig, batches, iterate_batches
+from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
+from pipeline.models.train import TrainConfig, batches, iterate_batches
 from pipeline.params import load_params
 from pipeline.shards.torch_dataset import ShardStream
 
@@ -67,7 +67,9 @@ def main() -> None:
     header = ("model", "train samples/s", "loader/model", "infer ms/seq", "+ input")
     print("{:<10} {:>16} {:>13} {:>13} {:>8}".format(*header))
     # Raw and unprepared, without its stored front: every call estimates the front again.
-    stream = ShardStream(args.data, "test", columns=[c for c in COLUMNS if c != "front_yaw"], batch_size=1)
+    stream = ShardStream(
+        args.data, "test", columns=[c for c in BATCH_COLUMNS if c != "front_yaw"], batch_size=1
+    )
     row = next(iter(stream))
     worst_ratio, worst_ms = float("inf"), 0.0
     for kind in ("pokenet", "gru", "screwnet"):

@@ -14,10 +14,14 @@ from torch import nn
 from pipeline.evaluation.metrics import SampleComparison, compare
 from pipeline.models.analytic import analytic_oksm
 from pipeline.models.predict import predict
-from pipeline.models.train import COLUMNS
+from pipeline.models.targets import BATCH_COLUMNS
 from pipeline.oksm import OKSM, oksm_from_dict
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
+
+#: Columns evaluation reads: the model inputs, the ids and categories of the reports,
+#: ``point_link`` for the analytic reference and the camera for the pictures.
+COLUMNS = [*BATCH_COLUMNS, "sample_id", "object_id", "category", "source", "point_link", "camera_intrinsics"]
 
 
 @dataclass(frozen=True)
@@ -54,7 +58,7 @@ def _groups(test_set: TestSet) -> Iterator[dict[str, Any]]:
     if test_set.split not in DatasetInfo.read(Path(test_set.root)).splits:
         return  # a split that holds no samples (few recordings): the set is empty
     dataset = open_dataset(test_set.root, test_set.split)
-    for group in dataset.iter_arrays([*COLUMNS, "camera_intrinsics"]):
+    for group in dataset.iter_arrays(COLUMNS):
         keep = [
             i
             for i in range(len(group["sample_id"]))

@@ -88,6 +88,11 @@ def object_frame(
     return yaw_rotation(0.0 if math.isnan(yaw) else yaw) @ gravity_frame(world_from_camera)
 
 
+#: The ``sequence`` columns ``make_batch`` reads: all that training and validation stream
+#: (the ids, ``point_link`` and the strings would cost decoding time and feed no model).
+BATCH_COLUMNS = ["points", "oksm", "camera_pose", "front_yaw"]
+
+
 def make_batch(rows: dict[str, Any]) -> Batch:
     """A ``Batch`` from a ShardStream batch (``points`` tensor, ``oksm`` dicts and, when
     present, ``camera_pose`` for gravity and ``front_yaw``, the front estimated when the

@@ -21,28 +21,12 @@ from tqdm import tqdm
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import MOTION_CUES
-from pipeline.models.targets import Batch, make_batch, take_points
+from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.torch_dataset import ShardStream
 
 log = logging.getLogger(__name__)
-#: Columns evaluation reads from a ``sequence`` shard: the model inputs, the ids and
-#: categories of the reports, and ``point_link`` for the analytic reference.
-COLUMNS = [
-    "sample_id",
-    "object_id",
-    "category",
-    "source",
-    "points",
-    "point_link",
-    "oksm",
-    "camera_pose",
-    "front_yaw",
-]
-#: The columns ``make_batch`` reads: all that training and validation stream (the ids,
-#: ``point_link`` and the strings cost decoding time and no model input).
-BATCH_COLUMNS = ["points", "oksm", "camera_pose", "front_yaw"]
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,7 @@ import torch
 import yaml
 
 from pipeline.geometry.front import sequence_front_yaw
-from pipeline.models.targets import make_batch
-from pipeline.models.train import COLUMNS
+from pipeline.models.targets import BATCH_COLUMNS, make_batch
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.torch_dataset import ShardStream
@@ -90,7 +89,7 @@ def test_the_stored_front_is_what_a_reader_would_estimate_from_the_row(tmp_path:
     )
     root = tmp_path / "d"
     _write(config, root)
-    rows = next(iter(ShardStream(root, "train", columns=COLUMNS, batch_size=8)))
+    rows = next(iter(ShardStream(root, "train", columns=[*BATCH_COLUMNS, "category"], batch_size=8)))
     for points, pose, stored in zip(rows["points"], rows["camera_pose"], rows["front_yaw"], strict=True):
         found = sequence_front_yaw(points.numpy(), pose.numpy())
         assert float(stored) == found or (np.isnan(found) and np.isnan(float(stored)))
