@@ -7,8 +7,12 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from torch import nn
 
 
 def _fit(args: argparse.Namespace) -> int:
@@ -178,6 +182,49 @@ def _predict(args: argparse.Namespace) -> int:
     return 0
 
 
+def _evaluate(args: argparse.Namespace) -> int:
+    from pipeline.evaluation import summarize, write_metrics
+    from pipeline.models.card import trained_points
+    from pipeline.models.evaluate import TestSet, evaluate
+    from pipeline.models.report import results_table
+    from pipeline.models.train import load_checkpoint
+    from pipeline.shards import ShardError
+    from pipeline.shards.info import DatasetInfo
+
+    try:
+        info = DatasetInfo.read(args.data)
+    except (ShardError, FileNotFoundError, ValueError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    if info.table != "sequence" or args.split not in info.splits:
+        found = f"table {info.table!r}, splits {', '.join(info.splits) or 'none'}"
+        needed = f"a sequence table with a {args.split} split"
+        print(f"error: {args.data}: needs {needed} ({found})", file=sys.stderr)
+        return 1
+    test_set = TestSet(args.split, str(args.data), args.split)
+    metrics: dict[str, dict[str, Any]] = {}
+    for spec in args.models:
+        name, _, path = spec.rpartition("=")
+        predictor: nn.Module | str = "analytic"
+        points = args.points or 256  # the analytic fit's default, as in the evaluate stage
+        if path != "analytic":
+            try:
+                predictor, card = load_checkpoint(path)
+            except (ValueError, FileNotFoundError) as error:
+                print(f"error: {error}", file=sys.stderr)
+                return 2
+            points = args.points or trained_points(card)
+        name = name or (path if path == "analytic" else Path(path).parent.name or Path(path).stem)
+        results = evaluate(predictor, test_set, points)
+        metrics[name] = {args.split: summarize(r.comparison for r in results)}
+        print(f"{name}: {len(results)} samples of {args.data}/{args.split}", file=sys.stderr)
+    print(results_table(metrics, [args.split]))
+    if args.json:
+        write_metrics({name: by_set[args.split] for name, by_set in metrics.items()}, args.json)
+        print(f"metrics: {args.json}", file=sys.stderr)
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``oksm`` console command."""
     parser = argparse.ArgumentParser(prog="oksm", description="OKSM pipeline tools.")
@@ -214,6 +261,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     predict.add_argument("--category", default="unknown", help="written into the OKSM (not used to predict)")
     predict.set_defaults(run=_predict)
+    score = commands.add_parser(
+        "evaluate", help="score models on any sequence dataset's split, with the evaluate stage's metrics"
+    )
+    score.add_argument("models", nargs="+", help="checkpoints (model.pt), or analytic; NAME=PATH names a row")
+    score.add_argument("--data", type=Path, required=True, help="a sequence dataset folder (shards + meta)")
+    score.add_argument("--split", default="test")
+    score.add_argument("--points", type=int, help="points per frame (default: as each model was trained)")
+    score.add_argument("--json", type=Path, help="also write the metrics per model here")
+    score.set_defaults(run=_evaluate)
     args = parser.parse_args(argv)
     return int(args.run(args))
 

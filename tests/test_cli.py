@@ -99,3 +99,40 @@ def test_predict_a_recording_and_refuse_a_broken_one(
     broken.write_bytes(recording.read_bytes()[: recording.stat().st_size // 3])
     assert main(["predict", str(broken), "--model", str(model), "--out", str(out)]) == 1
     assert "broken.mcap" in capsys.readouterr().err
+
+
+def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``oksm evaluate`` on a sequence dataset the writer made: the stage's metrics tree per
+    model (overall and per category), the Markdown table, and clear refusals."""
+    from pipeline.models.networks import build_model
+    from pipeline.models.train import save_checkpoint
+    from pipeline.shards import DatasetWriter, Provenance
+    from tests.shards.helpers import DIMS, sample_rows
+
+    data = tmp_path / "dev"
+    with DatasetWriter(data, "sequence", DIMS, Provenance()) as writer:
+        writer.write_rows("test", sample_rows(9))
+    model = tmp_path / "model.pt"
+    save_checkpoint(build_model("pokenet", 12), "pokenet", 12, model, {"params": {"points": 32}})
+    metrics = tmp_path / "scores.json"
+    assert main(["evaluate", f"mine={model}", "--data", str(data), "--json", str(metrics)]) == 0
+    captured = capsys.readouterr()
+    assert "| overall | mine | 9 |" in captured.out and "| drawer | mine | 3 |" in captured.out
+    assert "mine: 9 samples" in captured.err
+    scores = json.loads(metrics.read_text())["mine"]
+    assert scores["overall"]["samples"] == 9
+    assert set(scores["per_category"]) == {"drawer", "fridge", "microwave"}
+    direction = scores["overall"]["direction_deg"]["axis_1"]
+    assert direction["n"] == 9 and 0.0 <= direction["mean"] <= 90.0
+
+    assert main(["evaluate", str(model), "--data", str(tmp_path / "nothing")]) == 1
+    assert "info.json: missing" in capsys.readouterr().err
+    assert main(["evaluate", str(model), "--data", str(data), "--split", "val"]) == 1
+    refusal = "needs a sequence table with a val split (table 'sequence', splits test)"
+    assert refusal in capsys.readouterr().err
+    broken = tmp_path / "broken.pt"
+    broken.write_bytes(b"not a checkpoint")
+    assert main(["evaluate", str(broken), "--data", str(data)]) == 2
+    assert "broken.pt: not a readable checkpoint" in capsys.readouterr().err
