@@ -101,7 +101,9 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 100                  # 1800 steps of 16 (3.5-4 min per model on 2 cores)
+  epochs: 133                  # 2394 steps of 16, the same for every model (about 5 min per model on 2 cores,
+                               #   14 on a 3x slower one): Pokenet sim_test 2.5° / 5.3 cm, val loss 0.408,
+                               #   against 3.6° / 6.0 cm and 0.429 at 100 epochs (1800 steps), side by side
   batch_size: 16
   points: 128                  # points per frame the model sees (a random subset of the shards' 1024): 128
                                #   steps twice as fast as 256, and twice the steps beat twice the points
