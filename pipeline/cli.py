@@ -202,9 +202,16 @@ def _evaluate(args: argparse.Namespace) -> int:
         print(f"error: {args.data}: needs {needed} ({found})", file=sys.stderr)
         return 1
     test_set = TestSet(args.split, str(args.data), args.split)
+    named = [spec.rpartition("=")[::2] for spec in args.models]
+    names = [
+        name or (path if path == "analytic" else Path(path).parent.name or Path(path).stem)
+        for name, path in named
+    ]
+    if len(set(names)) < len(names):
+        print(f"error: models named alike ({', '.join(names)}); name them: NAME=PATH", file=sys.stderr)
+        return 2
     metrics: dict[str, dict[str, Any]] = {}
-    for spec in args.models:
-        name, _, path = spec.rpartition("=")
+    for name, (_, path) in zip(names, named, strict=True):
         predictor: nn.Module | str = "analytic"
         points = args.points or 256  # the analytic fit's default, as in the evaluate stage
         if path != "analytic":
@@ -214,7 +221,6 @@ def _evaluate(args: argparse.Namespace) -> int:
                 print(f"error: {error}", file=sys.stderr)
                 return 2
             points = args.points or trained_points(card)
-        name = name or (path if path == "analytic" else Path(path).parent.name or Path(path).stem)
         results = evaluate(predictor, test_set, points)
         metrics[name] = {args.split: summarize(r.comparison for r in results)}
         print(f"{name}: {len(results)} samples of {args.data}/{args.split}", file=sys.stderr)

@@ -132,6 +132,8 @@ def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
     assert main(["evaluate", str(model), "--data", str(data), "--split", "val"]) == 1
     refusal = "needs a sequence table with a val split (table 'sequence', splits test)"
     assert refusal in capsys.readouterr().err
+    assert main(["evaluate", str(model), str(model), "--data", str(data)]) == 2
+    assert "models named alike" in capsys.readouterr().err
     broken = tmp_path / "broken.pt"
     broken.write_bytes(b"not a checkpoint")
     assert main(["evaluate", str(broken), "--data", str(data)]) == 2
