@@ -101,9 +101,10 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 133                  # 2394 steps of 16, the same for every model (about 5 min per model on 2 cores,
-                               #   14 on a 3x slower one): with the position term at 1, Pokenet sim_test 2.5° / 5.3 cm,
-                               #   val loss 0.408, against 3.6° / 6.0 cm and 0.429 at 100 epochs (1800 steps)
+  epochs: 133                  # 2394 steps of 16, the same for every model (about 5 min per model on
+                               #   2 cores, 14 on a 3x slower one); with the position term at 1, Pokenet
+                               #   sim_test 2.5° / 5.3 cm, val loss 0.408, against 3.6° / 6.0 cm and 0.429
+                               #   at 100 epochs (1800 steps)
   batch_size: 16
   points: 128                  # points per frame the model sees (a random subset of the shards' 1024): 128
                                #   steps twice as fast as 256, and twice the steps beat twice the points
@@ -121,8 +122,8 @@ train:
   seed: 0                      # weights, shuffle and augmentations
   loss:                        # λ of each term (the paper's six, plus the type term)
     direction: 1.0
-    position: 2.0              # Pokenet at 2394 steps: sim_test 3.3° / 4.2 cm, 300 fresh objects 3.3° / 4.4 cm;
-                               #   at 1.0: 2.5° / 5.3 and 2.9° / 5.0 (side by side)
+    position: 2.0              # Pokenet at 2394 steps: sim_test 3.3° / 4.1 cm, 300 fresh objects
+                               #   3.3° / 4.4 cm; at 1.0: 2.5° / 5.3 and 2.9° / 5.0 (side by side)
     order: 1.0
     dof: 1.0
     state: 1.0

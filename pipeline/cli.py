@@ -7,12 +7,9 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
-
-if TYPE_CHECKING:
-    from torch import nn
 
 
 def _fit(args: argparse.Namespace) -> int:
@@ -184,10 +181,8 @@ def _predict(args: argparse.Namespace) -> int:
 
 def _evaluate(args: argparse.Namespace) -> int:
     from pipeline.evaluation import summarize, write_metrics
-    from pipeline.models.card import trained_points
-    from pipeline.models.evaluate import TestSet, evaluate
+    from pipeline.models.evaluate import TestSet, evaluate, load_predictor
     from pipeline.models.report import results_table
-    from pipeline.models.train import load_checkpoint
     from pipeline.shards import ShardError
     from pipeline.shards.info import DatasetInfo
 
@@ -212,15 +207,11 @@ def _evaluate(args: argparse.Namespace) -> int:
         return 2
     metrics: dict[str, dict[str, Any]] = {}
     for name, (_, path) in zip(names, named, strict=True):
-        predictor: nn.Module | str = "analytic"
-        points = args.points or 256  # the analytic fit's default, as in the evaluate stage
-        if path != "analytic":
-            try:
-                predictor, card = load_checkpoint(path)
-            except (ValueError, FileNotFoundError) as error:
-                print(f"error: {error}", file=sys.stderr)
-                return 2
-            points = args.points or trained_points(card)
+        try:
+            predictor, points = load_predictor(path, args.points)
+        except (ValueError, FileNotFoundError) as error:
+            print(f"error: {error}", file=sys.stderr)
+            return 2
         results = evaluate(predictor, test_set, points)
         metrics[name] = {args.split: summarize(r.comparison for r in results)}
         print(f"{name}: {len(results)} samples of {args.data}/{args.split}", file=sys.stderr)

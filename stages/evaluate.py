@@ -14,14 +14,10 @@ import argparse
 import logging
 from pathlib import Path
 
-from torch import nn
-
 from pipeline.evaluation import summarize, write_metrics
 from pipeline.io import atomic_write_text
-from pipeline.models.card import DEFAULT_POINTS, trained_points
-from pipeline.models.evaluate import Evaluated, default_test_sets, evaluate
+from pipeline.models.evaluate import Evaluated, default_test_sets, evaluate, load_predictor
 from pipeline.models.report import plot_errors, plot_prediction, results_table
-from pipeline.models.train import load_checkpoint
 from pipeline.params import load_params
 
 log = logging.getLogger("evaluate")
@@ -37,12 +33,8 @@ def main() -> None:
     metrics: dict[str, dict[str, object]] = {}
     results: dict[str, dict[str, list[Evaluated]]] = {s.name: {} for s in sets}
     for name, source in params["models"].items():
-        predictor: nn.Module | str = "analytic"
-        points = DEFAULT_POINTS
-        if source != "analytic":
-            predictor, card = load_checkpoint(source)
-            points = trained_points(card)
-        points = int(params["points"] or points)  # null: as many as each model was trained on
+        # points null: as many as each model was trained on
+        predictor, points = load_predictor(source, params["points"])
         metrics[name] = {}
         for test_set in sets:
             evaluated = evaluate(predictor, test_set, points)

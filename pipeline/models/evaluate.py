@@ -13,8 +13,10 @@ from torch import nn
 
 from pipeline.evaluation.metrics import SampleComparison, compare
 from pipeline.models.analytic import analytic_oksm
+from pipeline.models.card import DEFAULT_POINTS, trained_points
 from pipeline.models.predict import predict
 from pipeline.models.targets import BATCH_COLUMNS
+from pipeline.models.train import load_checkpoint
 from pipeline.oksm import OKSM, oksm_from_dict
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -54,6 +56,16 @@ class Evaluated:
     """(3, 3) K of the sample's camera."""
 
 
+def load_predictor(source: str | Path, points: int | None = None) -> tuple[nn.Module | str, int]:
+    """The predictor a model source names (a checkpoint path, or ``"analytic"``) and the
+    points per frame it should see: ``points`` when given, else as many as the checkpoint was
+    trained on (``DEFAULT_POINTS`` for the analytic fit). A broken checkpoint: ValueError."""
+    if str(source) == "analytic":
+        return "analytic", points or DEFAULT_POINTS
+    model, card = load_checkpoint(source)
+    return model, points or trained_points(card)
+
+
 def _groups(test_set: TestSet) -> Iterator[dict[str, Any]]:
     if test_set.split not in DatasetInfo.read(Path(test_set.root)).splits:
         return  # a split that holds no samples (few recordings): the set is empty
@@ -73,7 +85,7 @@ def _groups(test_set: TestSet) -> Iterator[dict[str, Any]]:
 def evaluate(
     predictor: nn.Module | str,
     test_set: TestSet,
-    points: int = 256,
+    points: int = DEFAULT_POINTS,
     batch_size: int = 32,
     keep_points: int = 1,
 ) -> list[Evaluated]:
