@@ -1,14 +1,17 @@
-"""Where ArUco markers go: flat on the box faces of each link that both cameras see, and on tabs.
+"""Where ArUco markers go: flat on the box faces of each link that both cameras see, and on
+cards standing off its panels (``tabs``).
 
 Markers are placed on a grid over every box face whose outward normal faces both cameras
 throughout the demonstration, away from handles, the best-seen spots first. A moving panel
-(a door, a lid) may also carry *tabs*: a card standing off one of its edges, in the plane of
-that edge's face, as one tapes a card to a lid. A lid's top turns away from cameras in front
-of it after a few tens of degrees and its inside only faces them far later; a tab on its
-front edge stays in view in between, and ties the two sets of markers into one layout. Each
-marker keeps its corners in its link's frame, in OpenCV order (top-left, top-right,
-bottom-right, bottom-left seen from outside, "up" as close to the world's up as the face
-allows).
+(a door, a lid, a drawer front) may also carry tabs and wings. A lid's top turns away from
+cameras in front of it after a few tens of degrees and its inside only faces them far
+later; a tab on its front edge stays in view in between, and ties the two sets of markers
+into one layout. A lower drawer's front is hidden by the opened drawer above it; its wings,
+beside the cabinet, are not. The base may carry tabs standing up from its top panel, as one
+props a card on a cabinet: a rig low enough to see under an opened drawer sees the top
+itself edge-on. Each marker keeps its corners in its link's frame, in OpenCV order
+(top-left, top-right, bottom-right, bottom-left seen from outside, "up" as close to the
+world's up as the face allows).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import open3d as o3d
 from numpy.typing import NDArray
 
 from pipeline.geometry import transform_points, unit
+from pipeline.recorder.tabs import card_grid, crosses_sight, stays_clear, tab_spots, wing_spots
 from pipeline.sim.objects import SimObject
 
 Array = NDArray[np.float64]
@@ -65,31 +69,6 @@ def _face_spots(size: Array, origin: Array, face: Array, marker: float) -> list[
     return spots
 
 
-def _tab_spots(size: Array, origin: Array, marker: float, outward: float) -> list[tuple[Array, Array]]:
-    """(centre, normal) of the tabs of a thin box (a panel): cards off each edge (its middle and
-    a third of the way to either end), standing out on the panel's ``outward`` side (+1 or -1
-    along its thin axis: away from the object, where a card hides nothing), in the plane of the
-    edge's face; none for a box that is no panel. Link frame."""
-    thin = int(np.argmin(size))
-    edges = [i for i in range(3) if i != thin]
-    if size[thin] > 0.3 * min(size[i] for i in edges):
-        return []
-    stand_off = size[thin] / 2 + 0.005 + marker * (0.5 + 0.25)  # the card's half height with its margin
-    spots = []
-    for axis in edges:
-        along = next(i for i in edges if i != axis)
-        shifts = [0.0] + ([-size[along] / 3, size[along] / 3] if size[along] > 4 * marker else [])
-        for sign in (1.0, -1.0):
-            normal = np.zeros(3)
-            normal[axis] = sign
-            for shift in shifts:
-                local = normal * (size[axis] / 2 + 0.001)
-                local[thin] = outward * stand_off
-                local[along] = shift
-                spots.append((transform_points(origin, local), origin[:3, :3] @ normal))
-    return spots
-
-
 def place_markers(
     obj: SimObject,
     cameras: tuple[Array, Array],
@@ -104,20 +83,24 @@ def place_markers(
     A spot qualifies in a configuration when its face turns at least ``min_facing`` (cosine)
     toward both cameras. Spots are taken greedily: the one that adds the most configurations
     still covered by fewer than two markers, then the best-facing, spread over the link. With
-    ``tabs``, moving panels offer tab spots too (see the module's docstring); a tab is chosen
-    only where it adds coverage or faces the cameras better than the faces do.
+    ``tabs``, moving panels and the base's top panel offer tab spots too (see the module's
+    docstring); a tab is chosen only where it adds coverage or faces the cameras better than
+    the faces do. Links are served last-moved first, and a card that would hide one already
+    chosen from either camera is not offered (the upper drawer's wings would hide the lower's).
     """
     articulation = obj.articulation
     labels = articulation.moved_by(obj.order)
     poses = [articulation.link_poses(q) for q in configurations]
     scenes = [_occluders(obj, q) for q in configurations]
     closed = articulation.link_poses(obj.closed_qpos())  # tabs stand out away from the middle
-    middle = obj.bounds()[0]
-    markers: list[Marker] = []
-    for label in range(len(obj.order) + 1):
+    meshes = articulation.world_meshes(obj.closed_qpos()).values()
+    vertices = np.concatenate([mesh.vertices for mesh in meshes])
+    context = _TabContext(closed, poses, scenes, vertices.min(axis=0), vertices.max(axis=0))
+    chosen: dict[int, list[_Spot]] = {}
+    for label in reversed(range(len(obj.order) + 1)):
         candidates = []
         for link in (name for name, k in labels.items() if k == label):
-            for spot in _link_spots(obj, link, size, (closed, middle) if tabs and label > 0 else None):
+            for spot in _link_spots(obj, link, size, context if tabs else None, base=label == 0):
                 spot.facing = np.array(
                     [
                         _seen(
@@ -129,12 +112,38 @@ def place_markers(
                         for pose, scene in zip(poses, scenes, strict=True)
                     ]
                 )
-                if (spot.facing >= min_facing).any():
+                if (spot.facing >= min_facing).any() and not _hides(
+                    spot, [c for cards in chosen.values() for c in cards], poses, cameras, min_facing
+                ):
                     candidates.append(spot)
-        for spot in _choose(candidates, per_link, min_facing):
+        chosen[label] = _choose(candidates, per_link, min_facing)
+    markers: list[Marker] = []
+    for label in sorted(chosen):
+        for spot in chosen[label]:
             corners = _corners(poses[0][spot.link], spot.center, spot.normal, spot.side)
             markers.append(Marker(len(markers), spot.link, label, corners, spot.normal, spot.tab))
     return markers
+
+
+@dataclass(frozen=True)
+class _TabContext:
+    """What tab and wing spots are checked against."""
+
+    closed: dict[str, Array]
+    """world_from_link of the closed object: a panel's outward side points away from its middle."""
+    poses: list[dict[str, Array]]
+    """world_from_link in every configuration of the demonstration."""
+    scenes: list[o3d.t.geometry.RaycastingScene]
+    """The object's surfaces in each of those configurations."""
+    low: Array
+    """Lowest corner of the closed object's bounding box, world."""
+    high: Array
+    """Highest corner."""
+
+    @property
+    def middle(self) -> Array:
+        """Centre of the closed object's bounding box."""
+        return (self.low + self.high) / 2
 
 
 @dataclass
@@ -150,10 +159,15 @@ class _Spot:
 
 
 def _link_spots(
-    obj: SimObject, link: str, size: float, tabs: tuple[dict[str, Array], Array] | None
+    obj: SimObject,
+    link: str,
+    size: float,
+    tabs: _TabContext | None,
+    base: bool = False,
 ) -> list[_Spot]:
-    """Every face spot of a link's boxes, away from its handles; with ``tabs`` (the closed
-    link poses and the object's middle, which tell a panel's outward side), tab spots too."""
+    """Every face spot of a link's boxes, away from its handles; with ``tabs``, the tabs and (on
+    a moving link) the wings that stay clear of the object and the floor all the way. On the
+    ``base`` only the tabs standing up from a horizontal panel, where a card props up."""
     visuals = obj.articulation.urdf.link_map[link].visuals
     handles = [
         (v.origin[:3, 3], np.asarray(v.geometry.box.size) / 2)
@@ -175,18 +189,54 @@ def _link_spots(
                 if not any(np.all(np.abs(center - h) < 0.75 * side + half) for h, half in handles):
                     spots.append(_Spot(link, center, normal, side, tab=False))
         if tabs is not None:
-            closed, middle = tabs
             thin = int(np.argmin(box))
-            world_from_box = closed[link] @ origin
-            outward = np.sign((world_from_box[:3, 3] - middle) @ world_from_box[:3, thin]) or 1.0
-            for center, normal in _tab_spots(box, origin, size, float(outward)):
-                in_plane = np.arange(3) != thin  # the hand holding a handle hides the tabs beside it
-                if not any(
-                    np.linalg.norm((center - h)[in_plane]) < size + half.max() + HAND_CLEARANCE
-                    for h, half in handles
-                ):
+            world_from_box = tabs.closed[link] @ origin
+            outward = np.sign((world_from_box[:3, 3] - tabs.middle) @ world_from_box[:3, thin]) or 1.0
+            if base and outward * world_from_box[2, thin] < 0.9:
+                continue
+            in_plane = np.arange(3) != thin  # the hand holding a handle hides the tabs beside it
+            link_poses = [pose[link] for pose in tabs.poses]
+            for kind, place in (("tab", tab_spots), ("wing", wing_spots)):
+                if kind == "wing" and base:
+                    continue
+                for center, normal in place(box, origin, size, float(outward)):
+                    if any(
+                        np.linalg.norm((center - h)[in_plane]) < size + half.max() + HAND_CLEARANCE
+                        for h, half in handles
+                    ):
+                        continue
+                    if not stays_clear(card_grid(center, normal, size), link_poses, tabs.scenes, tabs.low[2]):
+                        continue
                     spots.append(_Spot(link, center, normal, size, tab=True))
     return spots
+
+
+def _hides(
+    card: _Spot,
+    chosen: list[_Spot],
+    poses: list[dict[str, Array]],
+    cameras: tuple[Array, Array],
+    min_facing: float,
+) -> bool:
+    """Whether ``card`` crosses the sight line from either camera to the centre or a corner of
+    a ``chosen`` marker in a configuration where that one is seen."""
+    eyes = np.array([camera[:3, 3] for camera in cameras])
+    for k, pose in enumerate(poses):
+        seen = [c for c in chosen if c.facing[k] >= min_facing]
+        if not seen:
+            continue
+        targets = np.concatenate(
+            [
+                transform_points(
+                    pose[c.link], np.vstack([c.center, _corners(np.eye(4), c.center, c.normal, c.side)])
+                )
+                for c in seen
+            ]
+        )
+        square = transform_points(pose[card.link], _corners(np.eye(4), card.center, card.normal, card.side))
+        if crosses_sight(square, targets, eyes):
+            return True
+    return False
 
 
 def _choose(candidates: list[_Spot], count: int, min_facing: float) -> list[_Spot]:
