@@ -83,9 +83,9 @@ def place_markers(
     A spot qualifies in a configuration when its face turns at least ``min_facing`` (cosine)
     toward both cameras. Spots are taken greedily: the one that adds the most configurations
     still covered by fewer than two markers, then the best-facing, spread over the link. With
-    ``tabs``, moving panels and the base's top panel offer tab spots too (see the module's
-    docstring); a tab is chosen only where it adds coverage or faces the cameras better than
-    the faces do. Links are served last-moved first, and a card that would hide one already
+    ``tabs``, moving panels offer tabs and wings, and the base's top panel upright tabs (see
+    ``tabs``); such a card is chosen only where it adds coverage or faces the cameras better
+    than the faces do. Links are served last-moved first, and a card that would hide one already
     chosen from either camera is not offered (the upper drawer's wings would hide the lower's).
     """
     articulation = obj.articulation
