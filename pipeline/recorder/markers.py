@@ -93,11 +93,15 @@ def place_markers(
     poses = [articulation.link_poses(q) for q in configurations]
     scenes = [_occluders(obj, q) for q in configurations]
     closed = articulation.link_poses(obj.closed_qpos())  # tabs stand out away from the middle
-    meshes = articulation.world_meshes(obj.closed_qpos()).values()
-    vertices = np.concatenate([mesh.vertices for mesh in meshes])
-    context = _TabContext(closed, poses, scenes, vertices.min(axis=0), vertices.max(axis=0))
+    middle, _ = obj.bounds()
+    floor = min(
+        float(mesh.vertices[:, 2].min()) for mesh in articulation.world_meshes(obj.closed_qpos()).values()
+    )
+    context = _TabContext(closed, poses, scenes, middle, floor)
+    eyes = np.array([camera[:3, 3] for camera in cameras])
     chosen: dict[int, list[_Spot]] = {}
     for label in reversed(range(len(obj.order) + 1)):
+        targets = _sight_targets([c for cards in chosen.values() for c in cards], poses, min_facing)
         candidates = []
         for link in (name for name, k in labels.items() if k == label):
             for spot in _link_spots(obj, link, size, context if tabs else None, base=label == 0):
@@ -112,9 +116,7 @@ def place_markers(
                         for pose, scene in zip(poses, scenes, strict=True)
                     ]
                 )
-                if (spot.facing >= min_facing).any() and not _hides(
-                    spot, [c for cards in chosen.values() for c in cards], poses, cameras, min_facing
-                ):
+                if (spot.facing >= min_facing).any() and not _hides(spot, targets, poses, eyes):
                     candidates.append(spot)
         chosen[label] = _choose(candidates, per_link, min_facing)
     markers: list[Marker] = []
@@ -135,15 +137,10 @@ class _TabContext:
     """world_from_link in every configuration of the demonstration."""
     scenes: list[o3d.t.geometry.RaycastingScene]
     """The object's surfaces in each of those configurations."""
-    low: Array
-    """Lowest corner of the closed object's bounding box, world."""
-    high: Array
-    """Highest corner."""
-
-    @property
-    def middle(self) -> Array:
-        """Centre of the closed object's bounding box."""
-        return (self.low + self.high) / 2
+    middle: Array
+    """Centre of the closed object's bounding box, world."""
+    floor: float
+    """Height of the floor (the closed object's lowest point), world z."""
 
 
 @dataclass
@@ -196,47 +193,42 @@ def _link_spots(
                 continue
             in_plane = np.arange(3) != thin  # the hand holding a handle hides the tabs beside it
             link_poses = [pose[link] for pose in tabs.poses]
-            for kind, place in (("tab", tab_spots), ("wing", wing_spots)):
-                if kind == "wing" and base:
-                    continue
+            for place in (tab_spots,) if base else (tab_spots, wing_spots):
                 for center, normal in place(box, origin, size, float(outward)):
                     if any(
                         np.linalg.norm((center - h)[in_plane]) < size + half.max() + HAND_CLEARANCE
                         for h, half in handles
                     ):
                         continue
-                    if not stays_clear(card_grid(center, normal, size), link_poses, tabs.scenes, tabs.low[2]):
+                    if not stays_clear(card_grid(center, normal, size), link_poses, tabs.scenes, tabs.floor):
                         continue
                     spots.append(_Spot(link, center, normal, size, tab=True))
     return spots
 
 
-def _hides(
-    card: _Spot,
-    chosen: list[_Spot],
-    poses: list[dict[str, Array]],
-    cameras: tuple[Array, Array],
-    min_facing: float,
-) -> bool:
-    """Whether ``card`` crosses the sight line from either camera to the centre or a corner of
-    a ``chosen`` marker in a configuration where that one is seen."""
-    eyes = np.array([camera[:3, 3] for camera in cameras])
+def _sight_targets(chosen: list[_Spot], poses: list[dict[str, Array]], min_facing: float) -> list[Array]:
+    """Per configuration, the world centres and corners of the ``chosen`` markers seen in it."""
+    targets = []
     for k, pose in enumerate(poses):
-        seen = [c for c in chosen if c.facing[k] >= min_facing]
-        if not seen:
-            continue
-        targets = np.concatenate(
-            [
-                transform_points(
-                    pose[c.link], np.vstack([c.center, _corners(np.eye(4), c.center, c.normal, c.side)])
-                )
-                for c in seen
-            ]
-        )
-        square = transform_points(pose[card.link], _corners(np.eye(4), card.center, card.normal, card.side))
-        if crosses_sight(square, targets, eyes):
-            return True
-    return False
+        points = [
+            transform_points(
+                pose[c.link], np.vstack([c.center, _corners(np.eye(4), c.center, c.normal, c.side)])
+            )
+            for c in chosen
+            if c.facing[k] >= min_facing
+        ]
+        targets.append(np.concatenate(points) if points else np.empty((0, 3)))
+    return targets
+
+
+def _hides(card: _Spot, targets: list[Array], poses: list[dict[str, Array]], eyes: Array) -> bool:
+    """Whether ``card`` (its quiet zone included) crosses a sight line from one of the ``eyes``
+    to one of the ``targets`` of a configuration (``_sight_targets``)."""
+    square = _corners(np.eye(4), card.center, card.normal, card.side)
+    return any(
+        len(points) and crosses_sight(transform_points(pose[card.link], square), points, eyes)
+        for pose, points in zip(poses, targets, strict=True)
+    )
 
 
 def _choose(candidates: list[_Spot], count: int, min_facing: float) -> list[_Spot]:
