@@ -122,6 +122,7 @@ stages:
         - pipeline/models
         - pipeline/geometry/front.py
         - pipeline/geometry/transforms.py
+        - pipeline/shards/torch_dataset.py
         - ${train.data}
       params:
         - train
@@ -138,6 +139,7 @@ stages:
       - pipeline/models
       - pipeline/geometry/front.py
       - pipeline/geometry/transforms.py
+      - pipeline/shards/torch_dataset.py
       - ${finetune.init}
       - ${finetune.data}
     params:
@@ -155,6 +157,7 @@ stages:
       - pipeline/models
       - pipeline/geometry/front.py
       - pipeline/geometry/transforms.py
+      - pipeline/shards/torch_dataset.py
       - pipeline/evaluation
       - ${train.output}/pokenet
       - ${train.output}/gru
@@ -180,6 +183,7 @@ stages:
       - pipeline/models
       - pipeline/geometry/front.py
       - pipeline/geometry/transforms.py
+      - pipeline/shards/torch_dataset.py
       - ${plan.model}
       - ${plan.data}
     params:

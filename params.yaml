@@ -63,6 +63,7 @@ record:
   elevation_deg: [30.0, 45.0]  # range of the rig's angle above the horizontal
   rate_hz: 15.0
   calibration_views: 8         # board poses (3 frames each)
+  workers: 2                   # sessions recorded at once (processes); the logs do not depend on it
   seed: 0
   output: data/raw/sim         # session folders (recordings + rig.json)
   truth: data/truth/sim        # the recorder's truth: read only by score_groundtruth
@@ -119,6 +120,8 @@ train:
   weight_decay: 0.0001
   warmup_share: 0.05           # share of the steps spent warming up
   clip_norm: 1.0               # gradient clipping (global norm)
+  cache_mb: 2000               # decoded shards kept in memory across epochs, per split (the default train
+                               #   split is 42 MB): the same batches without a Parquet decode each epoch
   seed: 0                      # weights, shuffle and augmentations
   loss:                        # λ of each term (the paper's six, plus the type term)
     direction: 1.0
@@ -148,6 +151,7 @@ finetune:
   weight_decay: 0.0001
   warmup_share: 0.05
   clip_norm: 1.0
+  cache_mb: 2000               # as in train
   seed: 0
   loss: {direction: 1.0, position: 1.0, order: 1.0, dof: 1.0, state: 1.0, unit: 1.0, type: 1.0}
   augment: {jitter: 0.005, dropout: 0.1, rotate_deg: 5.0, mirror: 0.5}

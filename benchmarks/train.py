@@ -3,9 +3,11 @@
     python benchmarks/train.py [--data data/shards/sim] [--batches 40] [--params params.yaml]
 
 Prints, for each model (batch, points and motion cues from the params' ``train`` block):
-training samples per second (forward, backward, step); the loader's throughput alone (shard
-stream, targets, point subset, augmentation) against what the model consumes, as a ratio
-(goal >= 3: the loader is never the bottleneck), both timed after a warm-up; and inference
+training samples per second (forward, backward, step), timed after a warm-up step; the
+loader's throughput alone (shard stream, targets, point subset, augmentation) against what
+the model consumes, as a ratio (goal >= 3: the loader is never the bottleneck), timed after
+the first epoch as training reads it (that epoch decodes the shards into the params'
+``cache_mb``; its own rate is printed too); and inference
 milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone and with
 the input's preparation (object frame, front estimate, normalisation: ``make_batch``, the
 front estimated as for a raw recording since the row's stored ``front_yaw`` is left out).
@@ -31,19 +33,22 @@ from pipeline.shards.torch_dataset import ShardStream
 LOADER_GOAL, INFERENCE_GOAL_MS = 3.0, 20.0
 
 
-def loader_rate(data: str, config: TrainConfig, count: int) -> tuple[float, list[Batch]]:
-    """Samples per second of the loader alone, and the batches it made."""
+def loader_rate(stream: ShardStream, config: TrainConfig, count: int) -> tuple[float, list[Batch]]:
+    """Samples per second of the loader alone over ``count`` batches of ``stream`` (epoch after
+    epoch, as training reads it), and the batches it made."""
     generator = torch.Generator().manual_seed(0)
     made: list[Batch] = []
-    samples = 0
+    samples, epoch = 0, 0
     start = time.perf_counter()
     while len(made) < count:
-        for batch in iterate_batches(batches(data, "train", config.batch_size, True, len(made))):
+        stream.set_epoch(epoch)
+        for batch in iterate_batches(stream):
             batch = augment(take_points(batch, config.points, generator), config.augment, generator)
             made.append(batch)
             samples += batch.points.shape[0]
             if len(made) >= count:
                 break
+        epoch += 1
     return samples / (time.perf_counter() - start), made
 
 
@@ -58,12 +63,16 @@ def main() -> None:
     torch.manual_seed(0)
     params = load_params(args.params, "train")
     config = train_config(params, "pokenet")  # batch, points and augmentation are the same for all
-    loader_rate(args.data, config, 2)  # warm-up: imports, first torch calls, page cache
-    loading, made = loader_rate(args.data, config, args.batches)
+    train = batches(args.data, "train", config.batch_size, True, 0, config.cache_mb)
+    decoding, _ = loader_rate(train, config, len(train))  # the first epoch decodes (and fills the cache)
+    loading, made = loader_rate(train, config, args.batches)
     frames = made[0].points.shape[1]
     threads = torch.get_num_threads()
     print(f"batch {config.batch_size}, {config.points} points per frame, {frames} frames, {threads} threads")
-    print(f"loader alone: {loading:.0f} samples/s")
+    print(
+        f"loader alone: {loading:.0f} samples/s after the first epoch (cache {config.cache_mb:.0f} MB), "
+        f"{decoding:.0f} in it"
+    )
     header = ("model", "train samples/s", "loader/model", "infer ms/seq", "+ input")
     print("{:<10} {:>16} {:>13} {:>13} {:>8}".format(*header))
     # Raw and unprepared, without its stored front: every call estimates the front again.

@@ -15,8 +15,9 @@ from pathlib import Path
 from tqdm import tqdm
 
 from pipeline.params import load_params
-from pipeline.recorder.record import RecorderConfig, record_session
+from pipeline.recorder.record import RecorderConfig
 from pipeline.recorder.rig import RigConfig
+from pipeline.recorder.sessions import SessionJob, record_sessions
 
 log = logging.getLogger("record")
 
@@ -42,18 +43,19 @@ def main() -> None:
         shutil.rmtree(folder, ignore_errors=True)
         folder.mkdir(parents=True)
     formats = list(params["formats"])
-    jobs = [
-        (category, formats[k % len(formats)], int(params["seed"]) * 1000 + k)
-        for k, category in enumerate(
-            c for c in params["categories"] for _ in range(int(params["per_category"]))
-        )
-    ]
-    for category, fmt, seed in tqdm(jobs, desc="record", unit="session"):
+    sessions = (c for c in params["categories"] for _ in range(int(params["per_category"])))
+    jobs = []
+    for k, category in enumerate(sessions):
+        fmt, seed = formats[k % len(formats)], int(params["seed"]) * 1000 + k
         name = f"{category}-{seed}-{fmt}"
-        summary = record_session(output / name, category, seed, fmt, config, truth / f"{name}.json")
+        jobs.append(SessionJob(category, seed, fmt, output / name, truth / f"{name}.json"))
+    workers = int(params["workers"])
+    log.info("recording %d sessions with %d worker(s)", len(jobs), workers)
+    summaries = record_sessions(jobs, config, workers)
+    for summary in tqdm(summaries, total=len(jobs), desc="record", unit="session"):
         log.info(
             "%s: %d frames, %d markers of %.0f mm",
-            name,
+            summary["session"],
             summary["frames"],
             summary["markers"],
             summary["marker_size_m"] * 1000,

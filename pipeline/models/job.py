@@ -32,6 +32,7 @@ def train_config(params: dict[str, Any], model: str) -> TrainConfig:
         seed=int(params["seed"]),
         loss=LossWeights(**{k: float(v) for k, v in params["loss"].items()}),
         augment=AugmentConfig(**{k: float(v) for k, v in params["augment"].items()}),
+        cache_mb=float(params.get("cache_mb", 0.0)),
     )
 
 

@@ -57,6 +57,9 @@ class TrainConfig:
     """λ of each loss term."""
     augment: AugmentConfig = field(default_factory=AugmentConfig)
     """Augmentations of the training batches."""
+    cache_mb: float = 0.0
+    """Decoded shards kept in memory across epochs, MB per split (train, val): the same batches,
+    without the Parquet decode that is most of the loading time of a small split."""
 
 
 def device() -> torch.device:
@@ -64,8 +67,11 @@ def device() -> torch.device:
     return torch.device("cuda" if torch.cuda.is_available() else "cpu")
 
 
-def batches(root: str | Path, split: str, batch_size: int, shuffle: bool, seed: int) -> ShardStream:
-    """A stream of ``Batch`` objects from a split of a sequence dataset."""
+def batches(
+    root: str | Path, split: str, batch_size: int, shuffle: bool, seed: int, cache_mb: float = 0.0
+) -> ShardStream:
+    """A stream of ``Batch`` objects from a split of a sequence dataset (``cache_mb``: see
+    ``TrainConfig``)."""
     return ShardStream(
         open_dataset(root, split),
         columns=BATCH_COLUMNS,
@@ -73,14 +79,17 @@ def batches(root: str | Path, split: str, batch_size: int, shuffle: bool, seed: 
         shuffle=shuffle,
         seed=seed,
         transform=make_batch,  # type: ignore[arg-type]
+        cache_bytes=int(cache_mb * 1e6),
     )
 
 
-def _split_or_none(root: str | Path | None, split: str, batch_size: int) -> ShardStream | None:
+def _split_or_none(
+    root: str | Path | None, split: str, batch_size: int, cache_mb: float
+) -> ShardStream | None:
     """The split's stream, or None when the dataset has no such split (few recordings)."""
     if root is None or split not in DatasetInfo.read(Path(root)).splits:
         return None
-    return batches(root, split, batch_size, False, 0)
+    return batches(root, split, batch_size, False, 0, cache_mb)
 
 
 def iterate_batches(stream: ShardStream) -> Iterator[Batch]:
@@ -129,8 +138,8 @@ def train(
     torch.manual_seed(config.seed)
     torch.use_deterministic_algorithms(True, warn_only=True)
     model.to(device())
-    train_stream = batches(train_root, "train", config.batch_size, True, config.seed)
-    val_stream = _split_or_none(val_root, "val", config.batch_size)
+    train_stream = batches(train_root, "train", config.batch_size, True, config.seed, config.cache_mb)
+    val_stream = _split_or_none(val_root, "val", config.batch_size, config.cache_mb)
     steps = max(1, config.epochs * len(train_stream))
     optimiser = torch.optim.AdamW(
         model.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay

@@ -143,8 +143,15 @@ def record_session(
     """Record one session (demonstration + calibration) of procedural object ``category``/``seed``."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="oksm-record-") as workdir:  # the URDF, not beside the logs
+        obj = procedural.generate(category, seed, workdir)
+        return _record(folder, obj, seed, fmt, config, Path(truth_path))
+
+
+def _record(
+    folder: Path, obj: SimObject, seed: int, fmt: str, config: RecorderConfig, truth_path: Path
+) -> dict[str, Any]:
     rng = np.random.default_rng([seed, 7])
-    obj = procedural.generate(category, seed, tempfile.mkdtemp(prefix="oksm-record-"))  # not beside the logs
     demo, seconds = plan_recording(obj, config, rng)
     samples = [demo.qpos[i] for i in np.linspace(0, len(demo.qpos) - 1, 7).round().astype(int)]
     vertices = np.concatenate(

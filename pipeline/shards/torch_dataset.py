@@ -1,9 +1,12 @@
 """A PyTorch ``IterableDataset`` that streams shards one row group at a time.
 
-Memory stays bounded by one row group per worker whatever the dataset's size. Row groups
-are dealt round-robin to DataLoader workers; with ``shuffle`` their order (and the rows
-within each) is permuted per epoch from ``seed``. Fixed-size columns arrive as tensors
-shaped by the schema (``points``: frames x points x 3), other columns as Python values.
+Memory stays bounded by one row group per worker whatever the dataset's size, plus what
+``cache_bytes`` allows to be kept: decoded row groups held after their first read, so that
+later passes (epochs) skip the Parquet decode, most of a small split's loading time. Row
+groups are dealt round-robin to DataLoader workers; with ``shuffle`` their order (and the
+rows within each) is permuted per epoch from ``seed``, the same with or without the cache.
+Fixed-size columns arrive as tensors shaped by the schema (``points``: frames x points x 3),
+other columns as Python values.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ class ShardStream(IterableDataset[Sample]):
         shuffle: bool = False,
         seed: int = 0,
         transform: Callable[[Sample], Sample] | None = None,
+        cache_bytes: int = 0,
     ) -> None:
         super().__init__()
         self.dataset = root if isinstance(root, ShardDataset) else open_dataset(root, split)
@@ -44,7 +48,12 @@ class ShardStream(IterableDataset[Sample]):
         self.seed = seed
         self.transform = transform
         self.epoch = 0
+        self.cache_bytes = cache_bytes
         self._units = self.dataset.row_groups()
+        # Decoded row groups by (file, index), kept in the process that iterates (with workers:
+        # persistent ones); their tensors are copied out, never handed over, so stay intact.
+        self._cache: dict[tuple[Path, int], dict[str, Any]] = {}
+        self._cached = 0
 
     def __len__(self) -> int:
         rows = sum(rows for _, _, rows in self._units)
@@ -64,28 +73,43 @@ class ShardStream(IterableDataset[Sample]):
             units = units[worker.id :: worker.num_workers]
         return units
 
+    def _read(self, files: dict[Path, pq.ParquetFile], path: Path, index: int) -> tuple[dict[str, Any], bool]:
+        """Row group ``index`` of ``path`` as tensors and lists, and whether it is the cache's."""
+        cached = self._cache.get((path, index))
+        if cached is not None:
+            return cached, True
+        if path not in files:
+            files.clear()  # keep one file open at a time
+            files[path] = pq.ParquetFile(path)
+        group = files[path].read_row_group(index, columns=self.columns)
+        arrays = columns_to_numpy(group, self.dataset.schema)
+        # Arrow's buffers are read-only; one copy per row group lets transforms work in place.
+        tensors = {
+            k: torch.from_numpy(np.array(v)) if isinstance(v, np.ndarray) else v for k, v in arrays.items()
+        }
+        size = sum(v.nbytes for v in tensors.values() if isinstance(v, torch.Tensor))
+        if self._cached + size > self.cache_bytes:
+            return tensors, False
+        self._cache[(path, index)], self._cached = tensors, self._cached + size
+        return tensors, True
+
     def __iter__(self) -> Iterator[Sample]:
         files: dict[Path, pq.ParquetFile] = {}
         rng = np.random.default_rng((self.seed, self.epoch, 1))
-        for path, index, _ in self._my_units():
-            if path not in files:
-                files = {path: pq.ParquetFile(path)}  # keep one file open at a time
-            group = files[path].read_row_group(index, columns=self.columns)
-            arrays = columns_to_numpy(group, self.dataset.schema)
-            # Arrow's buffers are read-only; one copy per row group lets transforms work in place.
-            tensors = {
-                k: torch.from_numpy(np.array(v)) if isinstance(v, np.ndarray) else v
-                for k, v in arrays.items()
-            }
-            order = rng.permutation(group.num_rows) if self.shuffle else np.arange(group.num_rows)
+        for path, index, rows_in_group in self._my_units():
+            tensors, shared = self._read(files, path, index)
+            order = rng.permutation(rows_in_group) if self.shuffle else np.arange(rows_in_group)
             if self.batch_size is None:
                 for row in order:
-                    sample = {k: v[row] for k, v in tensors.items()}
+                    sample = {
+                        k: v[row].clone() if shared and isinstance(v, torch.Tensor) else v[row]
+                        for k, v in tensors.items()
+                    }
                     yield self.transform(sample) if self.transform else sample
             else:
                 for start in range(0, len(order), self.batch_size):
                     rows = order[start : start + self.batch_size]
-                    contiguous = bool(np.all(np.diff(rows) == 1))
+                    contiguous = not shared and bool(np.all(np.diff(rows) == 1))
                     batch = {k: _take(v, rows, contiguous) for k, v in tensors.items()}
                     yield self.transform(batch) if self.transform else batch
 

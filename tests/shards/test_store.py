@@ -125,6 +125,32 @@ def test_torch_stream_batches_and_epochs(dataset_root: Path) -> None:
     assert first == again and first != other
 
 
+@pytest.mark.parametrize("shuffle", [True, False])
+def test_torch_stream_cache_gives_the_same_passes_and_stays_intact(dataset_root: Path, shuffle: bool) -> None:
+    """A cached stream yields what an uncached one does, epoch after epoch, skips the decode
+    once cached, and in-place edits of what it yields do not reach its cache."""
+    columns = ["sample_id", "points"]
+    options = {"columns": columns, "batch_size": 8, "shuffle": shuffle}
+    plain = ShardStream(dataset_root, "train", **options)  # type: ignore[arg-type]
+    cached = ShardStream(dataset_root, "train", cache_bytes=10**8, **options)  # type: ignore[arg-type]
+    for epoch in (0, 1):
+        plain.set_epoch(epoch)
+        cached.set_epoch(epoch)
+        for a, b in zip(plain, cached, strict=True):
+            assert a["sample_id"] == b["sample_id"] and torch.equal(a["points"], b["points"])
+            b["points"] += 1.0  # must not reach the cache: the next epoch compares again
+    assert len(cached._cache) == len(cached._units) and not plain._cache
+    for path, index, _ in cached._units:  # the cache answers: the files are no longer read
+        assert cached._read({}, path, index)[1]
+    one_by_one = ShardStream(dataset_root, "train", columns=columns, cache_bytes=10**8)
+    first = [s["points"].clone() for s in one_by_one]
+    for sample in one_by_one:
+        sample["points"] += 1.0
+    assert all(torch.equal(a, s["points"]) for a, s in zip(first, one_by_one, strict=True))
+    small = ShardStream(dataset_root, "train", columns=columns, cache_bytes=1000)
+    assert len(list(small)) == 90 and not small._cache  # a budget below one row group: streamed
+
+
 def test_truncated_shard_is_refused_with_file_name(dataset_root: Path) -> None:
     shard = sorted((dataset_root / "train").glob("*.parquet"))[0]
     data = shard.read_bytes()

@@ -1,0 +1,54 @@
+"""Many recording sessions at once: the record stage's jobs, shared out to worker processes.
+
+Each session is seeded by its own job alone, so the logs are the same whatever the number of
+workers; the workers overlap one session's single-threaded image work (supersampling, noise,
+message encoding) with another's rendering.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pipeline.recorder.record import RecorderConfig, record_session
+
+
+@dataclass(frozen=True)
+class SessionJob:
+    """One session the recorder is asked for."""
+
+    category: str
+    """Procedural category of the object."""
+    seed: int
+    """Seeds the object, the rig, the demonstration and the noise."""
+    fmt: str
+    """Log format: ros1, ros2_sqlite3, ros2_mcap or mcap."""
+    folder: Path
+    """Session folder the logs and ``rig.json`` go to."""
+    truth: Path
+    """File the session's truth goes to (read only by the scoring)."""
+
+
+def _record(job: SessionJob, config: RecorderConfig) -> dict[str, Any]:
+    try:
+        return record_session(job.folder, job.category, job.seed, job.fmt, config, job.truth)
+    except Exception as error:  # named, and in a form any worker can send back
+        raise RuntimeError(f"session {job.folder.name}: {type(error).__name__}: {error}") from None
+
+
+def record_sessions(
+    jobs: Sequence[SessionJob], config: RecorderConfig, workers: int
+) -> Iterator[dict[str, Any]]:
+    """Record every job with ``workers`` processes; yields each session's summary in job order.
+    A session that fails raises a RuntimeError naming it and its error."""
+    if workers <= 1 or len(jobs) <= 1:
+        yield from (_record(job, config) for job in jobs)
+        return
+    # spawn, not fork: a Vulkan context does not survive a fork.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context) as pool:
+        yield from pool.map(_record, jobs, [config] * len(jobs))
