@@ -147,9 +147,9 @@ def take_points(batch: Batch, count: int, generator: torch.Generator) -> Batch:
     B, T, N, _ = batch.points.shape
     if count >= N:
         return batch
-    # The count smallest of N uniform draws (a top-k: four times as fast as a full argsort).
-    draws = torch.rand(B, T, N, generator=generator)
-    index = torch.topk(draws, count, dim=-1, largest=False, sorted=True).indices
+    # A full sort, not a top-k: the two order tied draws differently, and the order of the points
+    # decides which of them the augmentation jitters and drops, so a top-k trains another model.
+    index = torch.argsort(torch.rand(B, T, N, generator=generator), dim=-1)[..., :count]
     points = torch.gather(batch.points, 2, index.unsqueeze(-1).expand(B, T, count, 3))
     link = None if batch.point_link is None else torch.gather(batch.point_link, 2, index)
     return Batch(**{**vars(batch), "points": points, "point_link": link})
