@@ -61,6 +61,8 @@ record:
   baseline: 0.3                # m between the cameras
   distance_scale: 1.0          # rig distance, multiple of the one at which the object fills the image
   elevation_deg: [30.0, 45.0]  # range of the rig's angle above the horizontal
+  elevation_by_category:       # categories whose rig stands lower or higher than that
+    drawer: [15.0, 30.0]       #   low enough to see a lower drawer under the opened one above it
   rate_hz: 15.0
   calibration_views: 8         # board poses (3 frames each)
   workers: 2                   # sessions recorded at once (processes); the logs do not depend on it

@@ -17,7 +17,7 @@ from tqdm import tqdm
 from pipeline.params import load_params
 from pipeline.recorder.record import RecorderConfig
 from pipeline.recorder.rig import RigConfig
-from pipeline.recorder.sessions import SessionJob, record_sessions
+from pipeline.recorder.sessions import record_sessions, session_jobs
 
 log = logging.getLogger("record")
 
@@ -38,20 +38,25 @@ def main() -> None:
         elevation_deg=(float(params["elevation_deg"][0]), float(params["elevation_deg"][1])),
     )
     config = RecorderConfig(rig=rig, calibration_views=int(params["calibration_views"]))
+    elevations = {
+        c: (float(r[0]), float(r[1])) for c, r in (params.get("elevation_by_category") or {}).items()
+    }
     output, truth = Path(params["output"]), Path(params["truth"])
     for folder in (output, truth):
         shutil.rmtree(folder, ignore_errors=True)
         folder.mkdir(parents=True)
-    formats = list(params["formats"])
-    sessions = (c for c in params["categories"] for _ in range(int(params["per_category"])))
-    jobs = []
-    for k, category in enumerate(sessions):
-        fmt, seed = formats[k % len(formats)], int(params["seed"]) * 1000 + k
-        name = f"{category}-{seed}-{fmt}"
-        jobs.append(SessionJob(category, seed, fmt, output / name, truth / f"{name}.json"))
+    jobs = session_jobs(
+        list(params["categories"]),
+        int(params["per_category"]),
+        list(params["formats"]),
+        int(params["seed"]),
+        (output, truth),
+        config,
+        elevations,
+    )
     workers = int(params["workers"])
     log.info("recording %d sessions with %d worker(s)", len(jobs), workers)
-    summaries = record_sessions(jobs, config, workers)
+    summaries = record_sessions(jobs, workers)
     for summary in tqdm(summaries, total=len(jobs), desc="record", unit="session"):
         log.info(
             "%s: %d frames, %d markers of %.0f mm",

@@ -8,13 +8,14 @@ message encoding) with another's rendering.
 from __future__ import annotations
 
 import multiprocessing
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from pipeline.recorder.record import RecorderConfig, record_session
+from pipeline.sim import procedural
 
 
 @dataclass(frozen=True)
@@ -31,24 +32,54 @@ class SessionJob:
     """Session folder the logs and ``rig.json`` go to."""
     truth: Path
     """File the session's truth goes to (read only by the scoring)."""
+    config: RecorderConfig
+    """The rig and what is recorded (a category may have its own rig placement)."""
 
 
-def _record(job: SessionJob, config: RecorderConfig) -> dict[str, Any]:
+def session_jobs(
+    categories: Sequence[str],
+    per_category: int,
+    formats: Sequence[str],
+    seed: int,
+    folders: tuple[Path, Path],
+    config: RecorderConfig,
+    elevations: Mapping[str, tuple[float, float]] | None = None,
+) -> list[SessionJob]:
+    """``per_category`` sessions of each category, formats cycled over them, seeds ``1000 seed
+    + k``; named ``<category>-<seed>-<format>`` in ``folders`` (logs, truth). A category in
+    ``elevations`` gets its own range of rig elevation (degrees)."""
+    unknown = sorted(set(elevations or {}) - set(procedural.CATEGORIES))
+    if unknown:
+        raise ValueError(
+            f"rig elevations given for unknown categories {unknown} (known: {sorted(procedural.CATEGORIES)})"
+        )
+    jobs = []
+    for k, category in enumerate(c for c in categories for _ in range(per_category)):
+        fmt, session_seed = formats[k % len(formats)], seed * 1000 + k
+        name = f"{category}-{session_seed}-{fmt}"
+        placed = config
+        if elevations and category in elevations:
+            placed = replace(config, rig=replace(config.rig, elevation_deg=elevations[category]))
+        jobs.append(
+            SessionJob(category, session_seed, fmt, folders[0] / name, folders[1] / f"{name}.json", placed)
+        )
+    return jobs
+
+
+def _record(job: SessionJob) -> dict[str, Any]:
     try:
-        return record_session(job.folder, job.category, job.seed, job.fmt, config, job.truth)
+        return record_session(job.folder, job.category, job.seed, job.fmt, job.config, job.truth)
     except Exception as error:  # named, and in a form any worker can send back
         raise RuntimeError(f"session {job.folder.name}: {type(error).__name__}: {error}") from None
 
 
-def record_sessions(
-    jobs: Sequence[SessionJob], config: RecorderConfig, workers: int
-) -> Iterator[dict[str, Any]]:
+def record_sessions(jobs: Sequence[SessionJob], workers: int) -> Iterator[dict[str, Any]]:
     """Record every job with ``workers`` processes; yields each session's summary in job order.
     A session that fails raises a RuntimeError naming it and its error."""
     if workers <= 1 or len(jobs) <= 1:
-        yield from (_record(job, config) for job in jobs)
+        yield from (_record(job) for job in jobs)
         return
     # spawn, not fork: a Vulkan context does not survive a fork.
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context) as pool:
-        yield from pool.map(_record, jobs, [config] * len(jobs))
+        yield from pool.map(_record, jobs)
