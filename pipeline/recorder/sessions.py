@@ -69,8 +69,8 @@ def session_jobs(
 def _record(job: SessionJob) -> dict[str, Any]:
     try:
         return record_session(job.folder, job.category, job.seed, job.fmt, job.config, job.truth)
-    except Exception as error:  # named, and in a form any worker can send back
-        raise RuntimeError(f"session {job.folder.name}: {type(error).__name__}: {error}") from None
+    except Exception as error:  # named, and in a form any worker can send back (with its traceback)
+        raise RuntimeError(f"session {job.folder.name}: {type(error).__name__}: {error}") from error
 
 
 def record_sessions(jobs: Sequence[SessionJob], workers: int) -> Iterator[dict[str, Any]]:

@@ -51,7 +51,8 @@ class ShardStream(IterableDataset[Sample]):
         self.cache_bytes = cache_bytes
         self._units = self.dataset.row_groups()
         # Decoded row groups by (file, index), kept in the process that iterates (with workers:
-        # persistent ones); their tensors are copied out, never handed over, so stay intact.
+        # persistent ones). Their tensors are copied out, never handed over, so they stay intact;
+        # Python values (the OKSM dicts) are shared, and transforms must not change them.
         self._cache: dict[tuple[Path, int], dict[str, Any]] = {}
         self._cached = 0
 
