@@ -129,9 +129,7 @@ class Execution:
         import sapien
 
         floor = self.scene.create_actor_builder()
-        low = min(
-            float(m.bounds[0][2]) for m in self.obj.articulation.world_meshes(self.obj.closed_qpos()).values()
-        )
+        low = self.obj.lowest_z()
         floor.add_box_visual(
             sapien.Pose([0.0, 0.0, low - 0.007]),
             [20.0, 20.0, 0.005],

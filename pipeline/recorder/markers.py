@@ -94,10 +94,7 @@ def place_markers(
     scenes = [_occluders(obj, q) for q in configurations]
     closed = articulation.link_poses(obj.closed_qpos())  # tabs stand out away from the middle
     middle, _ = obj.bounds()
-    floor = min(
-        float(mesh.vertices[:, 2].min()) for mesh in articulation.world_meshes(obj.closed_qpos()).values()
-    )
-    context = _TabContext(closed, poses, scenes, middle, floor)
+    context = _TabContext(closed, poses, scenes, middle, obj.lowest_z())
     eyes = np.array([camera[:3, 3] for camera in cameras])
     chosen: dict[int, list[_Spot]] = {}
     for label in reversed(range(len(obj.order) + 1)):

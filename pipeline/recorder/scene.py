@@ -134,7 +134,7 @@ class RecorderScene:
             self.articulation = loader.load(str(obj.urdf))
         except Exception as error:  # SAPIEN raises RuntimeError with the loader's message
             raise SimError(obj.object_id, f"SAPIEN cannot load the URDF: {error}", str(obj.urdf)) from error
-        low = min(float(m.bounds[0][2]) for m in obj.articulation.world_meshes(obj.closed_qpos()).values())
+        low = obj.lowest_z()
         self.floor.set_pose(sapien.Pose([0.0, 0.0, low - 0.002]))
         self.links = {link.name: link for link in self.articulation.get_links()}
         active = [joint.name for joint in self.articulation.get_active_joints()]

@@ -78,3 +78,8 @@ class SimObject:
         vertices = np.concatenate([mesh.vertices for mesh in meshes.values()])
         low, high = vertices.min(axis=0), vertices.max(axis=0)
         return (low + high) / 2, float(np.linalg.norm(high - low) / 2)
+
+    def lowest_z(self) -> float:
+        """Height of the closed object's lowest point (world z): where its floor goes."""
+        meshes = self.articulation.world_meshes(self.closed_qpos())
+        return min(float(mesh.vertices[:, 2].min()) for mesh in meshes.values())

@@ -36,7 +36,7 @@ class Open3DRenderer:
             (k, name) for k, name in enumerate(obj.articulation.links) if name in obj.articulation.link_meshes
         ]
         meshes = obj.articulation.link_meshes  # loads (and checks) every mesh now
-        low = min(float(m.bounds[0][2]) for m in obj.articulation.world_meshes(obj.closed_qpos()).values())
+        low = obj.lowest_z()
         self._floor = trimesh.creation.box(extents=(200.0, 200.0, 0.01))
         self._floor.apply_translation((0.0, 0.0, low - 0.002 - 0.005))
         self._hand = trimesh.util.concatenate(

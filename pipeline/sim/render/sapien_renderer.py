@@ -79,7 +79,7 @@ class SapienRenderer:
             raise SimError(obj.object_id, f"SAPIEN cannot load the URDF: {error}", str(obj.urdf)) from error
         if articulation is None:
             raise SimError(obj.object_id, "SAPIEN loaded no articulation", str(obj.urdf))
-        low = min(float(m.bounds[0][2]) for m in obj.articulation.world_meshes(obj.closed_qpos()).values())
+        low = obj.lowest_z()
         self._floor.set_pose(sapien.Pose([0.0, 0.0, low - 0.002]))
         link_index = {name: k for k, name in enumerate(obj.articulation.links)}
         lookup = np.full(1 << 12, BACKGROUND, dtype=np.int32)
