@@ -118,6 +118,10 @@ train:
                                #   first and before 5.0° / 6.6 cm, order 0.88)
     gru: [first]               # the ablation keeps Pokenet's inputs
     screwnet: [first]          # 5.7° on sim_test against 14.6° with both (drawers 8° against 68°), side by side
+  direction_shrink: 0.1        # Pokenet and the GRU: direction components under about this share of the length
+                               #   pulled smoothly to zero (networks.shrink_small_components), so that axes along the
+                               #   object frame come out exact; 0 turns it off. 300 fresh objects, Pokenet axis 1, two
+                               #   seeds: 1.6° / 4.6-4.7 cm (0.05: 2.6°; 0: 3.3° / 4.4 cm), fridges 0.2° against 1.5°
   learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay
   weight_decay: 0.0001
   warmup_share: 0.05           # share of the steps spent warming up

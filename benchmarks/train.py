@@ -82,7 +82,8 @@ def main() -> None:
     row = next(iter(stream))
     worst_ratio, worst_ms = float("inf"), 0.0
     for kind in ("pokenet", "gru", "screwnet"):
-        model = build_model(kind, frames, tuple(params["motion_cues"][kind]))
+        cues = tuple(params["motion_cues"][kind])
+        model = build_model(kind, frames, cues, float(params["direction_shrink"]))
         optimiser = torch.optim.AdamW(model.parameters())
         samples = 0
         start = time.perf_counter()

@@ -15,7 +15,7 @@ from pipeline.geometry import make_transform
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.card import DEFAULT_POINTS, trained_points
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import Prediction, build_model, with_motion
+from pipeline.models.networks import Prediction, build_model, shrink_small_components, with_motion
 from pipeline.models.predict import to_oksms
 from pipeline.models.targets import SLOTS, make_batch
 from pipeline.models.train import load_checkpoint, save_checkpoint
@@ -239,7 +239,7 @@ def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
 
 @pytest.mark.parametrize("kind, cues", [("pokenet", ("first", "before")), ("screwnet", ("first",))])
 def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ...]) -> None:
-    model = build_model(kind, T, cues).eval()
+    model = build_model(kind, T, cues, direction_shrink=0.1).eval()
     batch = make_batch(_rows(2))
     save_checkpoint(model, kind, T, tmp_path / "m" / "model.pt", {"model": kind, "params": {"points": 64}})
     loaded, card = load_checkpoint(tmp_path / "m" / "model.pt")
@@ -247,12 +247,40 @@ def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ..
     assert trained_points(card) == 64  # what plan, evaluate and the CLI feed it
     assert trained_points({"model": kind}) == DEFAULT_POINTS  # a card without its params
     assert loaded.cues == cues  # rebuilt with the motion channels it was trained on
+    if kind != "screwnet":  # and with its direction shrink
+        assert float(loaded.direction_shrink) == pytest.approx(0.1)
     with torch.no_grad():
         a, b = model(batch.points), loaded(batch.points.to(next(loaded.parameters()).device))
     assert torch.allclose(a.directions, b.directions.cpu())
     (tmp_path / "broken.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ValueError, match=r"broken\.pt: not a readable checkpoint"):
         load_checkpoint(tmp_path / "broken.pt")
+
+
+def _angle_deg(a: torch.Tensor, b: torch.Tensor) -> float:
+    cosine = (a @ b) / (a.norm() * b.norm())
+    return float(torch.rad2deg(torch.acos(cosine.abs().clamp(max=1.0))))
+
+
+def test_the_direction_shrink_snaps_near_axes_and_keeps_hedges() -> None:
+    vertical = torch.tensor([0.0, 0.0, 1.0])
+    scattered = torch.tensor([0.02, -0.015, 1.0])  # 1.4° off the vertical
+    snapped = shrink_small_components(scattered, 0.05)
+    assert _angle_deg(scattered, vertical) > 1.0 and _angle_deg(snapped, vertical) < 0.1
+    # Scale-free: a longer output snaps alike.
+    assert _angle_deg(shrink_small_components(3 * scattered, 0.05), snapped) < 1e-3
+    # A direction between two axes (a hedge) stays between them; tau = 0 changes nothing.
+    between = torch.tensor([0.6, 0.8, 0.0])
+    assert _angle_deg(shrink_small_components(between, 0.05), between) < 1.5
+    assert torch.equal(shrink_small_components(scattered, 0.0), scattered)
+    # Still reachable: a small component keeps a gradient, and the model keeps its tau.
+    component = scattered.clone().requires_grad_()
+    shrink_small_components(component, 0.05)[0].backward()  # type: ignore[no-untyped-call]
+    assert component.grad is not None and float(component.grad[0]) > 0.0
+    model = build_model("gru", T, ("first",), direction_shrink=0.1)
+    assert float(model.state_dict()["direction_shrink"]) == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="direction_shrink must be >= 0"):
+        build_model("pokenet", T, direction_shrink=-1.0)
 
 
 def test_predictions_become_valid_oksms_in_metres() -> None:
