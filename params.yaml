@@ -131,8 +131,8 @@ train:
   seed: 0                      # weights, shuffle and augmentations
   loss:                        # λ of each term (the paper's six, plus the type term)
     direction: 1.0
-    position: 2.0              # Pokenet at 2394 steps: sim_test 3.3° / 4.1 cm, 300 fresh objects
-                               #   3.3° / 4.4 cm; at 1.0: 2.5° / 5.3 and 2.9° / 5.0 (side by side)
+    position: 2.0              # Pokenet at 2394 steps, before the direction shrink: sim_test 3.3° / 4.1 cm,
+                               #   300 fresh objects 3.3° / 4.4 cm; at 1.0: 2.5° / 5.3 and 2.9° / 5.0 (side by side)
     order: 1.0
     dof: 1.0
     state: 1.0
