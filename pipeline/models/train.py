@@ -211,5 +211,11 @@ def load_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any]]:
     except (OSError, RuntimeError, pickle.UnpicklingError, EOFError) as error:
         raise ValueError(f"{path}: not a readable checkpoint ({error})") from error
     model = build_model(saved["kind"], int(saved["frames"]), tuple(saved.get("cues", MOTION_CUES)))
-    model.load_state_dict(saved["state_dict"])
+    state = dict(saved["state_dict"])
+    if hasattr(model, "direction_shrink") and "direction_shrink" not in state:
+        state["direction_shrink"] = torch.tensor(0.0)  # saved before the shrink: trained without it
+    try:
+        model.load_state_dict(state)
+    except RuntimeError as error:
+        raise ValueError(f"{path}: the weights do not fit a {saved['kind']} model ({error})") from error
     return model.to(device()).eval(), dict(saved["card"])

@@ -257,6 +257,29 @@ def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ..
         load_checkpoint(tmp_path / "broken.pt")
 
 
+def test_a_checkpoint_from_before_the_direction_shrink_loads_without_it(tmp_path: Path) -> None:
+    model = build_model("pokenet", T, ("first",), direction_shrink=0.0).eval()
+    saved = torch.load(_saved(model, tmp_path / "new.pt"), weights_only=False)
+    del saved["state_dict"]["direction_shrink"]  # as the weights were saved before it
+    torch.save(saved, tmp_path / "old.pt")
+    loaded, _ = load_checkpoint(tmp_path / "old.pt")
+    assert float(loaded.direction_shrink) == 0.0  # trained without it, so rebuilt without it
+    points = make_batch(_rows(2)).points
+    with torch.no_grad():
+        assert torch.allclose(
+            model(points).directions, loaded(points.to(loaded.direction_shrink.device)).directions.cpu()
+        )
+    saved["state_dict"]["direction.weight"] = torch.zeros(5, 5)  # weights of another shape
+    torch.save(saved, tmp_path / "other.pt")
+    with pytest.raises(ValueError, match=r"other\.pt: the weights do not fit a pokenet model"):
+        load_checkpoint(tmp_path / "other.pt")
+
+
+def _saved(model: torch.nn.Module, path: Path) -> Path:
+    save_checkpoint(model, "pokenet", T, path, {})
+    return path
+
+
 def _angle_deg(a: torch.Tensor, b: torch.Tensor) -> float:
     cosine = (a @ b) / (a.norm() * b.norm())
     return float(torch.rad2deg(torch.acos(cosine.abs().clamp(max=1.0))))
