@@ -15,19 +15,19 @@ fit_tracks:
 render_sim:
   # Simulated demonstrations: procedural objects of the seven categories plus every
   # PartNet-Mobility object found under partnet_dirs, rendered to 12-frame point clouds.
-  per_category:                # procedural samples (= objects) per category
-    microwave: 60
-    laptop: 60
-    washing_machine: 60
-    fridge: 60
-    drawer: 60
-    box: 60
+  per_category:                # procedural samples (= objects) per category: 48 train, 6 val, 46 test
+    microwave: 100             #   (split_ratios); a test split of 6 per category left the per-category
+    laptop: 100                #   comparison of the models to chance (95 % CIs wider than the errors)
+    washing_machine: 100
+    fridge: 100
+    drawer: 100
+    box: 100
     furniture: 24
   partnet_dirs:                # folders searched for mobility.urdf; missing ones are skipped
     - ../shared/realdata/partnet_mobility
   partnet_samples_per_object: 4
   partnet_split: test          # every PartNet object goes to test (never trained on); null: per object
-  split_ratios: {train: 0.8, val: 0.1, test: 0.1}  # procedural: per category; PartNet: per object
+  split_ratios: {train: 0.48, val: 0.06, test: 0.46}  # procedural: per category; PartNet: per object
   held_out: [furniture]        # categories kept out of training (test only)
   frames: 12                   # frames per demonstration (joints open one after another)
   points: 1024                 # points per frame after farthest-point sampling (open3d)

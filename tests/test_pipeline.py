@@ -51,6 +51,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     params = yaml.safe_load((work / "params.yaml").read_text())
     params["render_sim"].update(  # tiny: two categories, one PartNet sample each, small clouds
         per_category={"microwave": 10, "furniture": 1},  # 8 train, 1 val, 1 test
+        split_ratios={"train": 0.8, "val": 0.1, "test": 0.1},
         partnet_samples_per_object=1,
         points=128,
         width=160,
