@@ -11,6 +11,8 @@ the first epoch as training reads it (that epoch decodes the shards into the par
 milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone and with
 the input's preparation (object frame, front estimate, normalisation: ``make_batch``, the
 front estimated as for a raw recording since the row's stored ``front_yaw`` is left out).
+Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder uses)
+against ``max``, side by side on features of one batch's shape (README, the `benchmarks/train.py` list).
 Needs the simulated shards (`dvc repro render_sim`).
 """
 
@@ -50,6 +52,21 @@ def loader_rate(stream: ShardStream, config: TrainConfig, count: int) -> tuple[f
                 break
         epoch += 1
     return samples / (time.perf_counter() - start), made
+
+
+def pooling_ms(features: torch.Tensor, use_max: bool, runs: int = 20) -> float:
+    """Milliseconds of the max over the points, forward and backward, of (M, N, C) ``features``:
+    ``amax`` masks every point by equality in its backward, ``max`` keeps the winning indices."""
+    features = features.detach().requires_grad_(True)
+    elapsed = 0.0
+    for run in range(runs + 3):  # three warm-up passes
+        start = time.perf_counter()
+        pooled = features.max(dim=1).values if use_max else features.amax(dim=1)
+        pooled.sum().backward()  # type: ignore[no-untyped-call]
+        if run >= 3:
+            elapsed += time.perf_counter() - start
+        features.grad = None
+    return elapsed / runs * 1000
 
 
 def main() -> None:
@@ -115,6 +132,13 @@ def main() -> None:
         print(f"{kind:<10} {training:16.0f} {loading / training:13.1f} {ms:13.1f} {full_ms:8.1f}")
     print(f"loader/model: worst {worst_ratio:.1f} (goal >= {LOADER_GOAL})")
     print(f"inference at batch 1 with its input: worst {worst_ms:.1f} ms (goal <= {INFERENCE_GOAL_MS})")
+    clouds, points = made[0].points.shape[0] * frames, made[0].points.shape[2]
+    features = torch.randn(clouds, points, 256, generator=torch.Generator().manual_seed(0))
+    with_max, with_amax = pooling_ms(features, True), pooling_ms(features, False)
+    print(
+        f"pooling over {points} points x 256 channels, {clouds} clouds, forward + backward: "
+        f"amax {with_amax:.1f} ms (the encoder's), max {with_max:.1f} ms ({with_amax / with_max:.1f}x faster)"
+    )
 
 
 if __name__ == "__main__":

@@ -78,11 +78,7 @@ class PointNetEncoder(nn.Module):
     ``channels``: xyz and the motion cues), a max over the points, then layer norm on the
     pooled feature. Normalising once per cloud rather than per point (batch norm) trains as
     well on the normalised inputs, and its forward and backward pass on the CPU is about twice
-    as fast (176 against 390 ms for 16 x 12 clouds of 256 points, measured side by side). The
-    max keeps its indices (``max``, not ``amax``): its backward pass writes the gradient to
-    the one point that won, where ``amax`` masks every point by equality and divides by the
-    ties, which took half of Pokenet's training step (13 against 44 ms forward and backward
-    for 16 x 12 clouds of 128 points and 256 channels, side by side on 2 cores)."""
+    as fast (176 against 390 ms for 16 x 12 clouds of 256 points, measured side by side)."""
 
     def __init__(self, width: int = 256, channels: int = _channels(MOTION_CUES)) -> None:
         super().__init__()
@@ -97,7 +93,7 @@ class PointNetEncoder(nn.Module):
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
         """(M, N, channels) clouds (points and their motion, ``with_motion``) to (M, width) features."""
-        return self.norm(self.mlp(points).max(dim=1).values)
+        return self.norm(self.mlp(points).amax(dim=1))
 
 
 def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:
