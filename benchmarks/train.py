@@ -12,7 +12,8 @@ milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone
 the input's preparation (object frame, front estimate, normalisation: ``make_batch``, the
 front estimated as for a raw recording since the row's stored ``front_yaw`` is left out).
 Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder uses)
-against ``max``, side by side on features of one batch's shape (README, the `benchmarks/train.py` list).
+against ``max``, side by side on Pokenet's per-point features of one batch (README, the
+`benchmarks/train.py` list).
 Needs the simulated shards (`dvc repro render_sim`).
 """
 
@@ -26,7 +27,7 @@ import torch
 from pipeline.models.augment import augment
 from pipeline.models.job import train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import build_model
+from pipeline.models.networks import build_model, with_motion
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.models.train import TrainConfig, batches, iterate_batches
 from pipeline.params import load_params
@@ -132,11 +133,14 @@ def main() -> None:
         print(f"{kind:<10} {training:16.0f} {loading / training:13.1f} {ms:13.1f} {full_ms:8.1f}")
     print(f"loader/model: worst {worst_ratio:.1f} (goal >= {LOADER_GOAL})")
     print(f"inference at batch 1 with its input: worst {worst_ms:.1f} ms (goal <= {INFERENCE_GOAL_MS})")
-    clouds, points = made[0].points.shape[0] * frames, made[0].points.shape[2]
-    features = torch.randn(clouds, points, 256, generator=torch.Generator().manual_seed(0))
+    cues = tuple(params["motion_cues"]["pokenet"])
+    per_point = build_model("pokenet", frames, cues).get_submodule("encoder.mlp")
+    with torch.no_grad():  # Pokenet's per-point features of the first batch, before pooling
+        features = per_point(with_motion(made[0].points, cues).flatten(0, 1))
+    clouds, points, channels = features.shape
     with_max, with_amax = pooling_ms(features, True), pooling_ms(features, False)
     print(
-        f"pooling over {points} points x 256 channels, {clouds} clouds, forward + backward: "
+        f"pooling over {points} points x {channels} channels, {clouds} clouds, forward + backward: "
         f"amax {with_amax:.1f} ms (the encoder's), max {with_max:.1f} ms ({with_amax / with_max:.1f}x faster)"
     )
 
