@@ -35,6 +35,7 @@ render_sim:
   width: 320                   # image size, pixels
   height: 240
   fovy_deg: 50.0               # vertical field of view
+  shader: minimal              # SAPIEN camera shader: minimal (3-4x faster on lavapipe) or default (PBR)
   depth_noise:                 # sigma(z) = base + quadratic * (z - 0.4)^2, along the pixel ray
     base: 0.0012               # m
     quadratic: 0.0019          # m per m^2
@@ -64,6 +65,7 @@ record:
   elevation_by_category:       # categories whose rig stands lower or higher than that
     drawer: [15.0, 30.0]       #   low enough to see a lower drawer under the opened one above it
   rate_hz: 15.0
+  shader: minimal              # SAPIEN camera shader: minimal (3-4x faster on lavapipe) or default (PBR)
   calibration_views: 8         # board poses (3 frames each)
   workers: 2                   # sessions recorded at once (processes); the logs do not depend on it
   seed: 0
@@ -105,7 +107,7 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 133                  # 2394 steps of 16, the same for every model (about 5 min per model on
+  epochs: 150                  # 2700 steps of 16, the same for every model (about 5 min per model on
                                #   2 cores, 14 on a 3x slower one); with the position term at 1, Pokenet
                                #   sim_test 2.5° / 5.3 cm, val loss 0.408, against 3.6° / 6.0 cm and 0.429
                                #   at 100 epochs (1800 steps)

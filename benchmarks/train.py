@@ -11,9 +11,9 @@ the first epoch as training reads it (that epoch decodes the shards into the par
 milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone and with
 the input's preparation (object frame, front estimate, normalisation: ``make_batch``, the
 front estimated as for a raw recording since the row's stored ``front_yaw`` is left out).
-Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder uses)
-against ``max``, side by side on Pokenet's per-point features of one batch (README, the
-`benchmarks/train.py` list).
+Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder used
+until 2026-12-18) against ``max`` (what it uses now), side by side on Pokenet's per-point
+features of one batch (README, the `benchmarks/train.py` list).
 Needs the simulated shards (`dvc repro render_sim`).
 """
 
@@ -141,7 +141,7 @@ def main() -> None:
     with_max, with_amax = pooling_ms(features, True), pooling_ms(features, False)
     print(
         f"pooling over {points} points x {channels} channels, {clouds} clouds, forward + backward: "
-        f"amax {with_amax:.1f} ms (the encoder's), max {with_max:.1f} ms ({with_amax / with_max:.1f}x faster)"
+        f"amax {with_amax:.1f} ms, max {with_max:.1f} ms (the encoder's, {with_amax / with_max:.1f}x faster)"
     )
 
 

@@ -36,6 +36,7 @@ def main() -> None:
         baseline=float(params["baseline"]),
         distance_scale=float(params["distance_scale"]),
         elevation_deg=(float(params["elevation_deg"][0]), float(params["elevation_deg"][1])),
+        shader=str(params.get("shader", RigConfig.shader)),
     )
     config = RecorderConfig(rig=rig, calibration_views=int(params["calibration_views"]))
     elevations = {

@@ -33,7 +33,10 @@ def config_from_params(params: dict[str, Any]) -> SimDatasetConfig:
         points=int(params["points"]),
         presample=int(params["presample"]),
         camera=CameraConfig(
-            width=int(params["width"]), height=int(params["height"]), fovy_deg=float(params["fovy_deg"])
+            width=int(params["width"]),
+            height=int(params["height"]),
+            fovy_deg=float(params["fovy_deg"]),
+            shader=str(params.get("shader", CameraConfig.shader)),
         ),
         noise=NoiseConfig(**{k: float(v) for k, v in params["depth_noise"].items()}),
         min_opening=float(params["min_opening"]),

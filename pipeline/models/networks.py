@@ -78,7 +78,11 @@ class PointNetEncoder(nn.Module):
     ``channels``: xyz and the motion cues), a max over the points, then layer norm on the
     pooled feature. Normalising once per cloud rather than per point (batch norm) trains as
     well on the normalised inputs, and its forward and backward pass on the CPU is about twice
-    as fast (176 against 390 ms for 16 x 12 clouds of 256 points, measured side by side)."""
+    as fast (176 against 390 ms for 16 x 12 clouds of 256 points, measured side by side). The
+    max keeps its indices (``max``, not ``amax``): its backward pass writes the gradient to
+    the one point that won, where ``amax`` masks every point by equality and divides by the
+    ties, which took half of Pokenet's training step (2.5-3.4x slower forward and backward,
+    ``benchmarks/train.py``'s last line)."""
 
     def __init__(self, width: int = 256, channels: int = _channels(MOTION_CUES)) -> None:
         super().__init__()
@@ -93,7 +97,7 @@ class PointNetEncoder(nn.Module):
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
         """(M, N, channels) clouds (points and their motion, ``with_motion``) to (M, width) features."""
-        return self.norm(self.mlp(points).amax(dim=1))
+        return self.norm(self.mlp(points).max(dim=1).values)
 
 
 def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:

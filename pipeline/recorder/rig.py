@@ -36,6 +36,8 @@ class RigConfig:
     supersample: int = 2
     """Render at this many times the resolution and average down: edges come out anti-aliased,
     as a real lens makes them (an aliased edge costs ArUco corners about half a pixel)."""
+    shader: str = "minimal"
+    """SAPIEN camera shader, ``minimal`` (fast) or ``default`` (SAPIEN's PBR; see ``sapien_camera``)."""
     rate_hz: float = 15.0
     """Frame rate of both cameras."""
     stamp_jitter_ms: float = 3.0

@@ -17,6 +17,7 @@ from pipeline.recorder.rig import RigConfig
 from pipeline.sim.errors import SimError
 from pipeline.sim.hand import HAND_BOXES
 from pipeline.sim.objects import SimObject
+from pipeline.sim.render.sapien_camera import add_camera, depth_picture
 from pipeline.sim.render.sapien_renderer import OPENCV_FROM_SAPIEN
 
 Array = NDArray[np.float64]
@@ -105,8 +106,15 @@ class RecorderScene:
         self.hand = hand.build_kinematic(name="hand")
         fovy = 2 * math.atan(rig.height / 2 / rig.focal)
         self.cameras = [
-            self.scene.add_camera(
-                f"camera{k}", rig.width * rig.supersample, rig.height * rig.supersample, fovy, 0.05, 20.0
+            add_camera(
+                self.scene,
+                f"camera{k}",
+                rig.width * rig.supersample,
+                rig.height * rig.supersample,
+                fovy,
+                0.05,
+                20.0,
+                rig.shader,
             )
             for k in (1, 2)
         ]
@@ -175,7 +183,6 @@ class RecorderScene:
         for camera in self.cameras:
             camera.take_picture()
             colour = camera.get_picture("Color")
-            position = camera.get_picture("Position")
-            depth = np.where(position[..., 3] < 1.0, -position[..., 2], 0.0).astype(np.float32)
+            depth = depth_picture(camera, self.rig.shader)
             images.append(_downsample(np.clip(colour[..., :3], 0, 1), depth, self.rig.supersample))
         return images

@@ -42,6 +42,8 @@ class CameraConfig:
     """Near clipping plane, metres."""
     far: float = 20.0
     """Far clipping plane, metres."""
+    shader: str = "minimal"
+    """SAPIEN camera shader, ``minimal`` (fast) or ``default`` (SAPIEN's PBR; see ``sapien_camera``)."""
 
     @property
     def focal(self) -> float:

@@ -146,6 +146,29 @@ def test_the_two_back_ends_agree(sapien_renderer: Renderer, open3d_renderer: Ren
     assert np.median(distance) < 1e-3
 
 
+def test_the_two_sapien_shaders_give_the_same_points_and_links(
+    sapien_renderer: Renderer, workdir: Path
+) -> None:
+    """``minimal`` reads depth from the depth buffer and back-projects it; ``default`` reads
+    ``Position``: the same pixels are hit, by the same links, at the same points."""
+    obj = generate("microwave", 3, workdir)
+    frames = []
+    for shader in ("default", "minimal"):
+        camera = CameraConfig(width=320, height=240, shader=shader)
+        world_from_camera = camera.sample_pose(np.random.default_rng(1), *obj.bounds(), obj.front)
+        qpos = obj.articulation.qpos({op.joint: 0.7 * op.open_limit for op in obj.operations})
+        sapien_renderer.load(obj, camera)
+        frames.append(sapien_renderer.render(qpos, None, world_from_camera))
+        sapien_renderer.unload()
+    default, minimal = frames
+    assert ((default.xyz[..., 2] > 0) == (minimal.xyz[..., 2] > 0)).mean() > 0.999
+    assert (default.link == minimal.link).mean() > 0.999
+    on_object = (default.link >= 0) & (minimal.link >= 0)
+    assert on_object.sum() > 5000
+    gap = np.linalg.norm(default.xyz[on_object] - minimal.xyz[on_object], axis=1)
+    assert gap.max() < 5e-4, f"points differ by up to {gap.max() * 1e3:.2f} mm"
+
+
 def test_auto_falls_back_to_open3d_with_one_log_line(tmp_path: Path) -> None:
     """With no Vulkan driver at all, ``auto`` resolves to Open3D and says so once."""
     script = (

@@ -1,7 +1,7 @@
 """SAPIEN 3 back-end: the URDF loaded as an articulation, rendered by SAPIEN's Vulkan renderer.
 
-Uses the ``Position`` picture (camera-frame xyz, OpenGL axes; flipped to OpenCV) and the
-``Segmentation`` picture (per-entity ids) so that floor, hand and each link are told apart.
+Reads camera-frame points and per-entity ids (so that floor, hand and each link are told
+apart) from the pictures of the shader the ``CameraConfig`` names (see ``sapien_camera``).
 On a machine without a GPU driver SAPIEN runs on Mesa's lavapipe (see scripts/setup.sh).
 """
 
@@ -17,11 +17,10 @@ from pipeline.sim.errors import SimError
 from pipeline.sim.hand import HAND_BOXES
 from pipeline.sim.objects import SimObject
 from pipeline.sim.render.base import BACKGROUND, HAND, RenderedFrame
+from pipeline.sim.render.sapien_camera import add_camera, points_picture, segmentation_picture
 
 #: SAPIEN's camera axes (x forward, y left, z up) expressed in OpenCV camera axes.
 OPENCV_FROM_SAPIEN = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
-#: OpenGL camera axes (Position picture) to OpenCV.
-OPENCV_FROM_OPENGL = np.array([1.0, -1.0, -1.0], dtype=np.float32)
 
 
 def _pose(matrix: NDArray[np.float64]) -> Any:
@@ -43,7 +42,8 @@ class SapienRenderer:
         self._sapien = sapien
         self._scene: Any = None
         self._camera: Any = None
-        self._size: tuple[int, int, float] | None = None
+        self._size: tuple[int, int, float, str] | None = None
+        self._shader = "default"
         self._articulation: Any = None
 
     def _ensure_scene(self, camera: CameraConfig) -> None:
@@ -58,14 +58,21 @@ class SapienRenderer:
                 hand.add_box_visual(sapien.Pose(center), half)
             self._hand = hand.build_kinematic(name="hand")
             self._scene = scene
-        size = (camera.width, camera.height, camera.fovy_deg)
+        size = (camera.width, camera.height, camera.fovy_deg, camera.shader)
         if self._size != size:
             if self._camera is not None:
-                self._scene.remove_camera(self._camera)
-            self._camera = self._scene.add_camera(
-                "camera", camera.width, camera.height, np.radians(camera.fovy_deg), camera.near, camera.far
+                self._scene.remove_entity(self._camera.entity)
+            self._camera = add_camera(
+                self._scene,
+                "camera",
+                camera.width,
+                camera.height,
+                float(np.radians(camera.fovy_deg)),
+                camera.near,
+                camera.far,
+                camera.shader,
             )
-            self._size = size
+            self._size, self._shader = size, camera.shader
 
     def load(self, obj: SimObject, camera: CameraConfig) -> None:
         sapien = self._sapien
@@ -107,11 +114,8 @@ class SapienRenderer:
         self._camera.entity.set_pose(_pose(pose))
         self._scene.update_render()
         self._camera.take_picture()
-        position = self._camera.get_picture("Position")
-        segmentation = self._camera.get_picture("Segmentation")[..., 1]
-        xyz = position[..., :3]
-        xyz *= OPENCV_FROM_OPENGL  # in place: the picture is a fresh array
-        xyz[position[..., 3] >= 1.0] = 0.0  # nothing hit
+        xyz = points_picture(self._camera, self._shader)  # zero where nothing was hit
+        segmentation = segmentation_picture(self._camera, self._shader)
         link = self._lookup[np.minimum(segmentation, len(self._lookup) - 1)]  # id 0 (nothing) -> BACKGROUND
         return RenderedFrame(xyz, link)
 
