@@ -107,10 +107,9 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 150                  # 2700 steps of 16, the same for every model (about 5 min per model on
-                               #   2 cores, 14 on a 3x slower one); with the position term at 1, Pokenet
-                               #   sim_test 2.5° / 5.3 cm, val loss 0.408, against 3.6° / 6.0 cm and 0.429
-                               #   at 100 epochs (1800 steps)
+  epochs: 150                  # 2700 steps of 16, the same for every model (6-8 min per model on the
+                               #   2 cores of 2026-12-18); Pokenet sim_test 2.0° / 4.5 cm, against 2.29° /
+                               #   5.00 cm at 133 epochs (2394 steps, the default until 2026-12-18)
   batch_size: 16
   points: 128                  # points per frame the model sees (a random subset of the shards' 1024): 128
                                #   steps twice as fast as 256, and twice the steps beat twice the points

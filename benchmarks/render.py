@@ -1,8 +1,9 @@
-"""Simulated-demonstration throughput per core, for each render back-end, side by side.
+"""Simulated-demonstration throughput per core, for each render back-end and SAPIEN shader, side by side.
 
     python benchmarks/render.py [--samples 24] [--width 320 --height 240 --points 1024]
 
-Each back-end runs in its own process pinned to one CPU core (software Vulkan and Open3D are
+Each back-end (SAPIEN with its ``minimal`` shader, the default, and with its ``default`` PBR
+shader; Open3D) runs in its own process pinned to one CPU core (software Vulkan and Open3D are
 limited to one thread too), renders the same samples (a mix of all procedural categories and
 the PartNet-Mobility objects on disk) after one warm-up sample, then shards them. Prints
 sequences per second per core and the share of time in building, rendering, sampling and
@@ -24,7 +25,15 @@ GOAL = 2.0
 PARTNET = Path(__file__).resolve().parents[1].parent / "shared" / "realdata" / "partnet_mobility"
 
 
-def child(backend: str, samples: int, width: int, height: int, points: int) -> dict[str, float]:
+#: Benchmark name -> (back-end, camera shader); Open3D ignores the shader.
+VARIANTS = {
+    "sapien": ("sapien", "minimal"),
+    "sapien-pbr": ("sapien", "default"),
+    "open3d": ("open3d", "minimal"),
+}
+
+
+def child(variant: str, samples: int, width: int, height: int, points: int) -> dict[str, float]:
     """Run inside the pinned process: render, sample and write ``samples`` sequences."""
     from pipeline.shards import DatasetWriter, Provenance
     from pipeline.sim import partnet
@@ -33,7 +42,8 @@ def child(backend: str, samples: int, width: int, height: int, points: int) -> d
     from pipeline.sim.render import make_renderer
     from pipeline.sim.sample import SampleSettings, SampleTask, render_sample
 
-    settings = SampleSettings(points=points, camera=CameraConfig(width=width, height=height))
+    backend, shader = VARIANTS[variant]
+    settings = SampleSettings(points=points, camera=CameraConfig(width=width, height=height, shader=shader))
     folders = partnet.find_objects([PARTNET])
     tasks = []
     for k in range(samples + 1):
@@ -72,7 +82,7 @@ def main() -> None:
     parser.add_argument("--width", type=int, default=320)
     parser.add_argument("--height", type=int, default=240)
     parser.add_argument("--points", type=int, default=1024)
-    parser.add_argument("--child", choices=["sapien", "open3d"], help=argparse.SUPPRESS)
+    parser.add_argument("--child", choices=sorted(VARIANTS), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
@@ -83,13 +93,13 @@ def main() -> None:
     )
     single = {**os.environ, "LP_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "TBB_NUM_THREADS": "1"}
     rates = {}
-    header = f"{'back-end':<8} {'seq/s/core':>10} {'build':>7} {'render':>7} {'sample':>7} {'write':>7}"
+    header = f"{'back-end':<10} {'seq/s/core':>10} {'build':>7} {'render':>7} {'sample':>7} {'write':>7}"
     lines = []
-    for backend in ("sapien", "open3d"):
+    for backend in VARIANTS:
         command = [sys.executable, __file__, "--child", backend, *sys.argv[1:]]
         result = subprocess.run(command, capture_output=True, text=True, env=single)
         if result.returncode != 0:
-            lines.append(f"{backend:<8} failed: {result.stderr.strip().splitlines()[-1:]}")
+            lines.append(f"{backend:<10} failed: {result.stderr.strip().splitlines()[-1:]}")
             continue
         totals = json.loads(result.stdout.strip().splitlines()[-1])
         seconds = sum(totals.values())
@@ -97,10 +107,11 @@ def main() -> None:
         shares = " ".join(
             f"{100 * totals[k] / seconds:6.1f}%" for k in ("build", "render", "sample", "write")
         )
-        lines.append(f"{backend:<8} {rates[backend]:>10.2f} {shares}")
+        lines.append(f"{backend:<10} {rates[backend]:>10.2f} {shares}")
     print(header, *lines, sep="\n")
-    if len(rates) == 2:
-        print(f"ratio sapien/open3d: {rates['sapien'] / rates['open3d']:.2f}")
+    for name in ("sapien-pbr", "open3d"):
+        if "sapien" in rates and name in rates:
+            print(f"ratio sapien/{name}: {rates['sapien'] / rates[name]:.2f}")
     for backend, rate in rates.items():
         print(
             f"{backend}: {'meets' if rate >= GOAL else 'misses'} the goal of {GOAL} seq/s/core ({rate:.2f})"
