@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pipeline.geometry import invert, make_transform, transform_points
-from pipeline.sim.camera import look_at
+from pipeline.sim.camera import check_shader, look_at
 
 Array = NDArray[np.float64]
 
@@ -50,6 +50,9 @@ class RigConfig:
     """Gaussian blur of the images, pixels (optics and motion)."""
     tf_error: tuple[float, float] = (0.01, 1.0)
     """Error put into the /tf_static extrinsics on purpose: metres and degrees."""
+
+    def __post_init__(self) -> None:
+        check_shader(self.shader)
 
     def intrinsics(self) -> Array:
         """Both cameras' K (OpenCV convention)."""

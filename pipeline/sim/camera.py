@@ -16,6 +16,14 @@ from scipy.spatial.transform import Rotation
 from pipeline.geometry import make_transform, unit
 
 Array = NDArray[np.float64]
+#: SAPIEN camera shaders a config may name, fastest first (``pipeline/sim/render/sapien_camera.py``).
+SHADERS = ("minimal", "default")
+
+
+def check_shader(shader: str) -> None:
+    """Refuse a shader name that SAPIEN's cameras here do not offer."""
+    if shader not in SHADERS:
+        raise ValueError(f"unknown camera shader {shader!r} (known: {', '.join(SHADERS)})")
 
 
 @dataclass(frozen=True)
@@ -44,6 +52,9 @@ class CameraConfig:
     """Far clipping plane, metres."""
     shader: str = "minimal"
     """SAPIEN camera shader, ``minimal`` (fast) or ``default`` (SAPIEN's PBR; see ``sapien_camera``)."""
+
+    def __post_init__(self) -> None:
+        check_shader(self.shader)
 
     @property
     def focal(self) -> float:

@@ -169,6 +169,11 @@ def test_the_two_sapien_shaders_give_the_same_points_and_links(
     assert gap.max() < 5e-4, f"points differ by up to {gap.max() * 1e3:.2f} mm"
 
 
+def test_an_unknown_shader_is_refused_when_configured() -> None:
+    with pytest.raises(ValueError, match=r"unknown camera shader 'pbr'.*minimal, default"):
+        CameraConfig(shader="pbr")
+
+
 def test_auto_falls_back_to_open3d_with_one_log_line(tmp_path: Path) -> None:
     """With no Vulkan driver at all, ``auto`` resolves to Open3D and says so once."""
     script = (

@@ -3,7 +3,8 @@
 Two of SAPIEN's rasterising shaders are offered. ``default`` is SAPIEN's deferred PBR pipeline;
 its ``Position`` picture gives camera-frame xyz directly. ``minimal`` is SAPIEN's one-pass
 forward shader: the same materials, textures and lights (no environment map, so what no surface
-covers is black rather than grey), about 3-4x faster on lavapipe, and its pictures are
+covers is black rather than grey); on lavapipe a picture renders 3-4x faster (a whole simulated
+sequence 1.74x, a recorder session 1.35x: ``benchmarks/``), and its pictures are
 ``Color``, ``GbufferDepth`` (the depth buffer) and ``PositionSegmentation``. Depth comes from
 the depth buffer through the projection's near and far planes, points from depth through the
 camera's intrinsics; both agree with ``default``'s ``Position`` to about 0.1 mm per metre.
@@ -17,8 +18,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-#: Shader names a param may give, fastest first.
-SHADERS = ("minimal", "default")
+from pipeline.sim.camera import check_shader
+
 #: OpenGL camera axes (the ``Position`` picture's) to OpenCV axes.
 OPENCV_FROM_OPENGL = np.array([1.0, -1.0, -1.0], dtype=np.float32)
 
@@ -30,10 +31,9 @@ def add_camera(
     of view ``fovy`` radians, rendering with ``shader`` (one of ``SHADERS``)."""
     import sapien
 
-    if shader not in SHADERS:
-        raise ValueError(f"unknown camera shader {shader!r} (known: {', '.join(SHADERS)})")
-    shaders = Path(sapien.render.get_camera_shader_dir()).parent  # SAPIEN's shader folders
-    camera = sapien.render.RenderCameraComponent(width, height, str(shaders / shader))
+    check_shader(shader)
+    folder = Path(sapien.__file__).parent / "vulkan_shader" / shader  # shipped with SAPIEN
+    camera = sapien.render.RenderCameraComponent(width, height, str(folder))
     camera.set_fovy(fovy, compute_x=True)
     camera.near, camera.far = near, far
     mount = sapien.Entity()
