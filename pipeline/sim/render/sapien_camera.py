@@ -28,7 +28,7 @@ def add_camera(
     scene: Any, name: str, width: int, height: int, fovy: float, near: float, far: float, shader: str
 ) -> Any:
     """A camera on its own entity in ``scene`` (posed through ``camera.entity``), vertical field
-    of view ``fovy`` radians, rendering with ``shader`` (one of ``SHADERS``)."""
+    of view ``fovy`` radians, rendering with ``shader`` (one of ``pipeline.sim.camera.SHADERS``)."""
     import sapien
 
     check_shader(shader)
