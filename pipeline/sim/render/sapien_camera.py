@@ -48,8 +48,7 @@ def depth_picture(camera: Any, shader: str) -> NDArray[np.float32]:
     if shader == "default":
         position = camera.get_picture("Position")
         return np.where(position[..., 3] < 1.0, -position[..., 2], 0.0).astype(np.float32)
-    buffer = camera.get_picture("GbufferDepth")
-    buffer = buffer[..., 0] if buffer.ndim == 3 else buffer
+    buffer = camera.get_picture("GbufferDepth")  # (height, width), 1 where nothing was hit
     near, far = float(camera.near), float(camera.far)
     depth = near * far / (far - buffer * (far - near))  # inverts the perspective depth mapping
     return np.where(buffer < 1.0, depth, 0.0).astype(np.float32)
