@@ -11,6 +11,10 @@ from typing import Any
 
 import numpy as np
 
+#: Point subsets of each frame a model sees in ``predict`` and ``evaluate``, its predictions
+#: combined (``pipeline.models.predict.combine_draws``); the evaluate stage's is a param.
+DRAWS = 4
+
 
 def _fit(args: argparse.Namespace) -> int:
     from pipeline.fitting import FitConfig, fit_track
@@ -158,6 +162,7 @@ def _predict(args: argparse.Namespace) -> int:
         ["prediction"],
         points,
         camera_poses=sample.camera_pose[None],
+        draws=args.draws,
     )[0]
     out = Path(args.out)
     save_json(oksm, out / f"{name}.oksm.json")
@@ -196,7 +201,10 @@ def _evaluate(args: argparse.Namespace) -> int:
         needed = f"a sequence table with a {args.split} split"
         print(f"error: {args.data}: needs {needed} ({found})", file=sys.stderr)
         return 1
-    test_set = TestSet(args.split, str(args.data), args.split)
+    source = args.source
+    test_set = TestSet(
+        args.split, str(args.data), args.split, (lambda r: r["source"] == source) if source else None
+    )
     named = [spec.rpartition("=")[::2] for spec in args.models]
     names = [
         name or (path if path == "analytic" else Path(path).parent.name or Path(path).stem)
@@ -212,7 +220,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         except (ValueError, FileNotFoundError) as error:
             print(f"error: {error}", file=sys.stderr)
             return 2
-        results = evaluate(predictor, test_set, points)
+        results = evaluate(predictor, test_set, points, draws=args.draws, seed=args.seed)
         metrics[name] = {args.split: summarize(r.comparison for r in results)}
         print(f"{name}: {len(results)} samples of {args.data}/{args.split}", file=sys.stderr)
     print(results_table(metrics, [args.split]))
@@ -257,6 +265,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--points", type=int, help="points per frame the model sees (default: as many as it was trained on)"
     )
     predict.add_argument("--category", default="unknown", help="written into the OKSM (not used to predict)")
+    predict.add_argument("--draws", type=int, default=DRAWS, help="point subsets a frame, combined")
     predict.set_defaults(run=_predict)
     score = commands.add_parser(
         "evaluate", help="score models on any sequence dataset's split, with the evaluate stage's metrics"
@@ -266,6 +275,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     score.add_argument("--split", default="test")
     score.add_argument("--points", type=int, help="points per frame (default: as each model was trained)")
     score.add_argument("--json", type=Path, help="also write the metrics per model here")
+    score.add_argument("--draws", type=int, default=DRAWS, help="point subsets a frame, combined")
+    score.add_argument("--seed", type=int, default=0, help="seed of the point subsets drawn")
+    score.add_argument("--source", help="only samples of this source (procedural, partnet, recording)")
     score.set_defaults(run=_evaluate)
     args = parser.parse_args(argv)
     return int(args.run(args))

@@ -37,7 +37,7 @@ def main() -> None:
         predictor, points = load_predictor(source, params["points"])
         metrics[name] = {}
         for test_set in sets:
-            evaluated = evaluate(predictor, test_set, points)
+            evaluated = evaluate(predictor, test_set, points, draws=params["draws"])
             results[test_set.name][name] = evaluated
             metrics[name][test_set.name] = summarize(e.comparison for e in evaluated)
             overall = metrics[name][test_set.name]["overall"]  # type: ignore[index]

@@ -112,8 +112,11 @@ def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
     from tests.shards.helpers import DIMS, sample_rows
 
     data = tmp_path / "dev"
+    rows = sample_rows(9)
+    for row in rows[::3]:
+        row["source"] = "partnet"
     with DatasetWriter(data, "sequence", DIMS, Provenance()) as writer:
-        writer.write_rows("test", sample_rows(9))
+        writer.write_rows("test", rows)
     model = tmp_path / "model.pt"
     save_checkpoint(build_model("pokenet", 12), "pokenet", 12, model, {"params": {"points": 32}})
     metrics = tmp_path / "scores.json"
@@ -126,6 +129,26 @@ def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
     assert set(scores["per_category"]) == {"drawer", "fridge", "microwave"}
     direction = scores["overall"]["direction_deg"]["axis_1"]
     assert direction["n"] == 9 and 0.0 <= direction["mean"] <= 90.0
+    kept = {row["category"] for row in rows if row["source"] == "procedural"}
+    assert (
+        main(
+            [
+                "evaluate",
+                f"mine={model}",
+                "--data",
+                str(data),
+                "--source",
+                "procedural",
+                "--draws",
+                "2",
+                "--json",
+                str(metrics),
+            ]
+        )
+        == 0
+    )
+    assert "mine: 6 samples" in capsys.readouterr().err
+    assert set(json.loads(metrics.read_text())["mine"]["per_category"]) == kept
 
     assert main(["evaluate", str(model), "--data", str(tmp_path / "nothing")]) == 1
     assert "info.json: missing" in capsys.readouterr().err

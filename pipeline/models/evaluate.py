@@ -88,11 +88,15 @@ def evaluate(
     points: int = DEFAULT_POINTS,
     batch_size: int = 32,
     keep_points: int = 1,
+    draws: int = 1,
+    seed: int = 0,
 ) -> list[Evaluated]:
     """Predict every sample of ``test_set`` with a model, or with ``"analytic"`` (the fit on
-    the true segmentation), and compare each prediction with the truth (slot pairing)."""
+    the true segmentation), and compare each prediction with the truth (slot pairing); a model
+    sees ``draws`` point subsets of each sample, its predictions combined (``predict``), drawn
+    from a generator seeded with ``seed``."""
     results: list[Evaluated] = []
-    generator = torch.Generator().manual_seed(0)
+    generator = torch.Generator().manual_seed(seed)
     for group in _groups(test_set):
         for start in range(0, len(group["sample_id"]), batch_size):
             rows = {k: v[start : start + batch_size] for k, v in group.items()}
@@ -113,6 +117,7 @@ def evaluate(
                     generator,
                     np.array(rows["camera_pose"]),
                     np.array(rows["front_yaw"]),
+                    draws,
                 )
             for k, (p, t) in enumerate(zip(predicted, truths, strict=True)):
                 results.append(

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import torch
 from torch import nn
@@ -44,6 +46,44 @@ def to_oksms(
     return oksms
 
 
+def combine_draws(predictions: Sequence[Prediction]) -> Prediction:
+    """One prediction from a model's predictions of the same samples on several point draws.
+
+    Class logits are averaged as log-probabilities, positions and onsets as they are.
+    Directions are averaged after each draw's slot is turned to the first draw's sign (an axis
+    and its opposite are one axis), and its states, Plücker moments and screw motions with it
+    (an angle about -d is minus the angle about d), as the state loss pairs them.
+    """
+    if len(predictions) == 1:
+        return predictions[0]
+    first = predictions[0].directions
+    signs = [torch.where((p.directions * first).sum(-1) < 0, -1.0, 1.0) for p in predictions]  # (B, K)
+
+    def mean(values: list[torch.Tensor], signed: bool = False) -> torch.Tensor:
+        if signed:
+            values = [
+                v * s.reshape(*s.shape, *[1] * (v.dim() - s.dim()))
+                for v, s in zip(values, signs, strict=True)
+            ]
+        return torch.stack(values).mean(dim=0)
+
+    def optional(name: str) -> torch.Tensor | None:
+        values = [getattr(p, name) for p in predictions]
+        return None if any(v is None for v in values) else mean(values, signed=True)
+
+    return Prediction(
+        dof_logits=mean([p.dof_logits.log_softmax(-1) for p in predictions]),
+        type_logits=mean([p.type_logits.log_softmax(-1) for p in predictions]),
+        directions=mean([p.directions for p in predictions], signed=True),
+        positions=mean([p.positions for p in predictions]),
+        states=mean([p.states for p in predictions], signed=True),
+        onsets=mean([p.onsets for p in predictions]),
+        moments=optional("moments"),
+        rotations=optional("rotations"),
+        translations=optional("translations"),
+    )
+
+
 def predict(
     model: nn.Module,
     points: np.ndarray,
@@ -54,21 +94,30 @@ def predict(
     generator: torch.Generator | None = None,
     camera_poses: np.ndarray | None = None,
     front_yaws: np.ndarray | None = None,
+    draws: int = 1,
 ) -> list[OKSM]:
     """OKSMs (camera frame) of point sequences ``points`` (B, T, N, 3), camera frame, metres:
     ``count`` points per frame drawn from ``generator`` (seed 0 when None), the model in eval
     mode; ``camera_poses`` (B, 4, 4) give gravity (world z up; None: the camera's -y is up),
-    ``front_yaws`` (B,) the fronts stored with shard rows (None: estimated here)."""
+    ``front_yaws`` (B,) the fronts stored with shard rows (None: estimated here). With
+    ``draws`` > 1 the model sees that many point subsets of each frame and its predictions are
+    combined (``combine_draws``); the first subset is the one a single draw takes."""
+    if draws < 1:
+        raise ValueError(f"draws must be at least 1, not {draws}")
     tensor = torch.from_numpy(np.ascontiguousarray(points, np.float32))
     rows: dict[str, object] = {"points": tensor, "oksm": [{"joints": []}] * len(tensor)}
     if camera_poses is not None:
         rows["camera_pose"] = np.asarray(camera_poses)
     if front_yaws is not None:
         rows["front_yaw"] = np.asarray(front_yaws, np.float64)
-    batch = make_batch(rows)
-    batch = take_points(batch, count, generator or torch.Generator().manual_seed(0))
+    full = make_batch(rows)
+    draws = 1 if count >= full.points.shape[2] else draws  # every draw would take every point
+    generator = generator or torch.Generator().manual_seed(0)
     device = next(model.parameters()).device
     model.eval()
+    predictions = []
     with torch.no_grad():
-        prediction = model(batch.points.to(device))
-    return to_oksms(prediction, batch, object_ids, categories, sources)
+        for _ in range(draws):
+            batch = take_points(full, count, generator)  # normalisation from every point, not the subset
+            predictions.append(model(batch.points.to(device)))
+    return to_oksms(combine_draws(predictions), batch, object_ids, categories, sources)

@@ -1,0 +1,51 @@
+"""Predictions over several point draws: combined per slot, the axis sign aligned first."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import torch
+
+from pipeline.models.networks import build_model
+from pipeline.models.predict import combine_draws, predict
+from tests.models.test_models import T, _prediction, _rows
+
+
+def test_draws_that_flip_an_axis_are_turned_back_before_they_are_averaged() -> None:
+    first = _prediction(2)
+    flipped = replace(first, directions=-first.directions, states=-first.states)
+    combined = combine_draws([first, flipped])
+    assert torch.allclose(combined.directions, first.directions)  # a plain mean would be zero
+    assert torch.allclose(combined.states, first.states)
+    assert torch.allclose(combined.positions, first.positions)
+    assert combine_draws([first]) is first
+
+
+def test_class_heads_are_averaged_as_probabilities() -> None:
+    sure = replace(_prediction(1), dof_logits=torch.tensor([[8.0, 0.0, 0.0]]))
+    unsure = replace(sure, dof_logits=torch.tensor([[0.0, 1.0, 0.0]]))
+    assert combine_draws([sure, unsure, unsure]).dof_logits.argmax(-1).item() == 0
+    assert combine_draws([unsure, unsure]).dof_logits.argmax(-1).item() == 1
+
+
+def _predict(model: torch.nn.Module, points: np.ndarray, count: int, draws: int) -> list[np.ndarray]:
+    oksms = predict(model, points, ["a", "b"], ["box"] * 2, ["procedural"] * 2, count, draws=draws)
+    return [np.concatenate([np.r_[j.direction, j.position] for j in o.joints]) for o in oksms]
+
+
+def test_more_draws_see_other_points_deterministically() -> None:
+    torch.manual_seed(0)
+    model = build_model("pokenet", T)
+    points = _rows(2)["points"].numpy()  # type: ignore[union-attr]
+    one, again = _predict(model, points, 16, 1), _predict(model, points, 16, 1)
+    four, four_again = _predict(model, points, 16, 4), _predict(model, points, 16, 4)
+    assert all(np.array_equal(a, b) for a, b in zip(one, again, strict=True))
+    assert all(np.array_equal(a, b) for a, b in zip(four, four_again, strict=True))
+    assert any(a.shape != b.shape or not np.allclose(a, b) for a, b in zip(one, four, strict=True))
+    every = points.shape[2]  # a draw of every point is the same each time: one is enough
+    whole = zip(_predict(model, points, every, 1), _predict(model, points, every, 4), strict=True)
+    assert all(np.allclose(a, b) for a, b in whole)
+    with pytest.raises(ValueError, match="draws must be at least 1"):
+        _predict(model, points, 16, 0)
