@@ -178,10 +178,10 @@ evaluate:
   held_out: [furniture]
   points: null                 # points per frame; null: as many as each model was trained on (analytic: 256)
   draws: 4                     # point subsets of each frame a model sees, its predictions combined (sign-aligned
-                               #   means): three seeds of each, sim test split, axis 1, against one draw: Pokenet
-                               #   2.62° / 5.13 cm (2.78° / 5.31), ScrewNet* 2.26° / 5.53 (2.36° / 5.74), GRU 5.49°
-                               #   (5.54°); over four subset seeds (--seed of oksm evaluate, 300 objects) Pokenet's
-                               #   overall moves by 0.05° / 0.04 cm (sd) against 0.11° / 0.11 cm with one draw
+                               #   means): three seeds of each, sim_test, axis 1, against one draw: Pokenet 1.72° /
+                               #   4.50 cm (1.86° / 4.69), ScrewNet* 1.73° / 4.83 (1.83° / 5.03), GRU 4.74° (4.81°);
+                               #   over four subset seeds (--seed of oksm evaluate, 300 objects) Pokenet's overall
+                               #   moves by 0.05° / 0.04 cm (sd) against 0.11° / 0.11 cm with one draw
   featured: pokenet            # the model drawn in the sample pictures
   metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares
   table: reports/results.md
@@ -192,6 +192,7 @@ plan:
   data: data/shards/sim        # its test split's procedural samples are the objects
   model: models/sim/pokenet/model.pt
   per_category: 3              # objects per category (first by sample id)
+  draws: 4                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
   robot:
     urdf: ../shared/realdata/robots/sawyer/sawyer.urdf
     end_effector: right_gripper_tip

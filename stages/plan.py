@@ -71,6 +71,7 @@ def main() -> None:
             trained_points(card),
             camera_poses=np.asarray(row["camera_pose"])[None],
             front_yaws=np.array([row["front_yaw"]]),
+            draws=int(params["draws"]),
         )
         predicted[str(row["sample_id"])] = oksm[0]
     robot = params["robot"]
