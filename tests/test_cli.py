@@ -130,23 +130,8 @@ def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
     direction = scores["overall"]["direction_deg"]["axis_1"]
     assert direction["n"] == 9 and 0.0 <= direction["mean"] <= 90.0
     kept = {row["category"] for row in rows if row["source"] == "procedural"}
-    assert (
-        main(
-            [
-                "evaluate",
-                f"mine={model}",
-                "--data",
-                str(data),
-                "--source",
-                "procedural",
-                "--draws",
-                "2",
-                "--json",
-                str(metrics),
-            ]
-        )
-        == 0
-    )
+    only_procedural = ["--source", "procedural", "--draws", "2", "--json", str(metrics)]
+    assert main(["evaluate", f"mine={model}", "--data", str(data), *only_procedural]) == 0
     assert "mine: 6 samples" in capsys.readouterr().err
     assert set(json.loads(metrics.read_text())["mine"]["per_category"]) == kept
 
