@@ -120,4 +120,4 @@ def predict(
         for _ in range(draws):
             batch = take_points(full, count, generator)  # normalisation from every point, not the subset
             predictions.append(model(batch.points.to(device)))
-    return to_oksms(combine_draws(predictions), batch, object_ids, categories, sources)
+    return to_oksms(combine_draws(predictions), full, object_ids, categories, sources)

@@ -19,54 +19,11 @@ from pipeline.models.networks import Prediction, build_model, shrink_small_compo
 from pipeline.models.predict import to_oksms
 from pipeline.models.targets import SLOTS, make_batch
 from pipeline.models.train import load_checkpoint, save_checkpoint
-from pipeline.oksm import OKSM, oksm_to_dict
-from tests.conftest import make_joint
-
-T, N = 12, 64
-
-
-def _rows(count: int, seed: int = 0) -> dict[str, object]:
-    """Clouds that move as their OKSM says: a base box and one or two panels turning about
-    their axes or sliding (small but real sequences, labels consistent with the points)."""
-    rng = np.random.default_rng(seed)
-    points, oksms = [], []
-    for i in range(count):
-        joints = []
-        for k in range(1 + i % 2):
-            direction = rng.normal(size=3)
-            joints.append(
-                make_joint(
-                    "revolute" if (i + k) % 2 == 0 else "prismatic",
-                    T,
-                    direction=direction / np.linalg.norm(direction),
-                    position=rng.uniform(-0.2, 0.2, 3) + np.array([0, 0, 1.5]),
-                )
-            )
-        oksm = OKSM("obj", "box", "procedural", T, tuple(joints))
-        base = rng.uniform(-0.2, 0.2, (N // 2, 3)) + np.array([0, 0, 1.5])
-        frames = []
-        for t in range(T):
-            moving = []
-            for joint in oksm.joints:
-                part = rng.uniform(-0.1, 0.1, (N // (2 * len(oksm.joints)), 3)) + joint.position + 0.1
-                if joint.type.value == "revolute":
-                    angle = joint.states[t]
-                    axis = joint.direction
-                    cross = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-                    turn = np.eye(3) + np.sin(angle) * cross + (1 - np.cos(angle)) * cross @ cross
-                    part = (part - joint.position) @ turn.T + joint.position
-                else:
-                    part = part + joint.states[t] * joint.direction
-                moving.append(part)
-            cloud = np.concatenate([base, *moving])
-            frames.append(np.resize(cloud, (N, 3)))
-        points.append(np.stack(frames))
-        oksms.append(oksm_to_dict(oksm))
-    return {"points": torch.as_tensor(np.stack(points), dtype=torch.float32), "oksm": oksms}
+from tests.models.helpers import T, moving_rows, random_prediction
 
 
 def test_the_motion_channels_are_offsets_from_the_nearest_points_of_frame_0_and_the_frame_before() -> None:
-    points = torch.as_tensor(_rows(3)["points"])  # type: ignore[arg-type]
+    points = torch.as_tensor(moving_rows(3)["points"])  # type: ignore[arg-type]
     channels = with_motion(points).numpy()
     clouds = points.numpy()
     assert channels.shape == (*clouds.shape[:3], 9)
@@ -81,7 +38,7 @@ def test_the_motion_channels_are_offsets_from_the_nearest_points_of_frame_0_and_
 
 
 def test_each_motion_cue_can_be_left_out() -> None:
-    points = torch.as_tensor(_rows(2)["points"])  # type: ignore[arg-type]
+    points = torch.as_tensor(moving_rows(2)["points"])  # type: ignore[arg-type]
     both = with_motion(points)
     torch.testing.assert_close(with_motion(points, ("first",)), both[..., :6], rtol=0, atol=0)
     before = with_motion(points, ("before",))
@@ -97,7 +54,7 @@ def test_each_motion_cue_can_be_left_out() -> None:
 
 @pytest.mark.parametrize("kind", ["pokenet", "gru", "screwnet"])
 def test_every_head_has_its_shape(kind: str) -> None:
-    batch = make_batch(_rows(4))
+    batch = make_batch(moving_rows(4))
     prediction = build_model(kind, T)(batch.points)
     assert prediction.dof_logits.shape == (4, SLOTS)
     assert prediction.type_logits.shape == (4, SLOTS, 2)
@@ -108,7 +65,7 @@ def test_every_head_has_its_shape(kind: str) -> None:
 
 
 def test_targets_are_normalised_and_masked() -> None:
-    rows = _rows(2)
+    rows = moving_rows(2)
     batch = make_batch(rows)
     assert batch.mask.tolist() == [[1, 0, 0], [1, 1, 0]]
     assert batch.dof.tolist() == [0, 1]
@@ -121,25 +78,9 @@ def test_targets_are_normalised_and_masked() -> None:
     assert torch.allclose(batch.rotation[0] @ torch.tensor([0.0, -1.0, 0.0]), torch.tensor([0.0, 0.0, 1.0]))
 
 
-def _prediction(batch_size: int) -> Prediction:
-    generator = torch.Generator().manual_seed(1)
-
-    def draw(*shape: int) -> torch.Tensor:
-        return torch.randn(*shape, generator=generator)
-
-    return Prediction(
-        draw(batch_size, SLOTS),
-        draw(batch_size, SLOTS, 2),
-        draw(batch_size, SLOTS, 3),
-        draw(batch_size, SLOTS, 3),
-        draw(batch_size, SLOTS, T),
-        torch.rand(batch_size, SLOTS, generator=generator),
-    )
-
-
 def test_absent_joints_do_not_count() -> None:
-    batch = make_batch(_rows(2))
-    prediction = _prediction(2)
+    batch = make_batch(moving_rows(2))
+    prediction = random_prediction(2)
     before = loss_terms(prediction, batch)
     changed = replace(prediction, directions=prediction.directions.clone(), states=prediction.states.clone())
     changed.directions[0, 1:] = 100.0  # sample 0 has one joint: slots 2 and 3 are absent
@@ -150,8 +91,9 @@ def test_absent_joints_do_not_count() -> None:
 
 
 def test_the_direction_term_ignores_the_axis_sign_and_the_states_follow_it() -> None:
-    batch = make_batch(_rows(3))
-    prediction = replace(_prediction(3), directions=batch.directions.clone(), states=batch.states.clone())
+    batch = make_batch(moving_rows(3))
+    truth = {"directions": batch.directions.clone(), "states": batch.states.clone()}
+    prediction = replace(random_prediction(3), **truth)
     flipped = replace(prediction, directions=-prediction.directions, states=-prediction.states)
     for name in ("direction", "state", "position"):
         assert torch.isclose(loss_terms(prediction, batch)[name], loss_terms(flipped, batch)[name]), name
@@ -160,7 +102,7 @@ def test_the_direction_term_ignores_the_axis_sign_and_the_states_follow_it() -> 
 
 
 def test_augmentation_turns_the_labels_with_the_points() -> None:
-    batch = make_batch(_rows(2))
+    batch = make_batch(moving_rows(2))
     turned = augment(
         batch, AugmentConfig(jitter=0.0, dropout=0.0, rotate_deg=40.0), torch.Generator().manual_seed(3)
     )
@@ -187,7 +129,7 @@ def _moved(
 
 
 def test_the_mirror_image_keeps_the_motion_true_to_its_labels() -> None:
-    batch = make_batch(_rows(4))
+    batch = make_batch(moving_rows(4))
     # Frame t's first point: frame 0's first point moved by joint 1 as the labels say.
     for b in range(4):
         revolute = bool(batch.types[b, 0] == 0)
@@ -224,7 +166,7 @@ def test_the_mirror_image_keeps_the_motion_true_to_its_labels() -> None:
 @pytest.mark.parametrize("kind", ["pokenet", "screwnet"])
 def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
     torch.manual_seed(0)
-    batch = make_batch(_rows(8))
+    batch = make_batch(moving_rows(8))
     model = build_model(kind, T)
     optimiser = torch.optim.AdamW(model.parameters(), lr=2e-3)
     first = None
@@ -241,7 +183,7 @@ def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
 @pytest.mark.parametrize("kind, cues", [("pokenet", ("first", "before")), ("screwnet", ("first",))])
 def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ...]) -> None:
     model = build_model(kind, T, cues, direction_shrink=0.1).eval()
-    batch = make_batch(_rows(2))
+    batch = make_batch(moving_rows(2))
     save_checkpoint(model, kind, T, tmp_path / "m" / "model.pt", {"model": kind, "params": {"points": 64}})
     loaded, card = load_checkpoint(tmp_path / "m" / "model.pt")
     assert card == {"model": kind, "params": {"points": 64}}
@@ -265,7 +207,7 @@ def test_a_checkpoint_from_before_the_direction_shrink_loads_without_it(tmp_path
     torch.save(saved, tmp_path / "old.pt")
     loaded, _ = load_checkpoint(tmp_path / "old.pt")
     assert float(loaded.direction_shrink) == 0.0  # trained without it, so rebuilt without it
-    points = make_batch(_rows(2)).points
+    points = make_batch(moving_rows(2)).points
     with torch.no_grad():
         assert torch.allclose(
             model(points).directions, loaded(points.to(loaded.direction_shrink.device)).directions.cpu()
@@ -308,16 +250,16 @@ def test_the_direction_shrink_snaps_near_axes_and_keeps_hedges() -> None:
 
 
 def test_predictions_become_valid_oksms_in_metres() -> None:
-    batch = make_batch(_rows(2))
+    batch = make_batch(moving_rows(2))
     prediction = replace(
-        _prediction(2),
+        random_prediction(2),
         dof_logits=torch.tensor([[5.0, 0, 0], [0, 5.0, 0]]),
         onsets=torch.tensor([[0.1, 0.2, 0.3], [0.9, 0.1, 0.5]]),
         positions=batch.positions.clone(),
     )
     oksms = to_oksms(prediction, batch, ["a", "b"], ["box", "box"], ["procedural"] * 2)
     assert [o.dof for o in oksms] == [1, 2]
-    true = make_batch(_rows(2))
+    true = make_batch(moving_rows(2))
     expected = true.rotation[1].T @ (true.center[1] + true.scale[1] * true.positions[1, 0])
     assert np.allclose(
         oksms[1].joints[1].position, expected.double().numpy(), atol=1e-5
@@ -329,7 +271,7 @@ def test_the_object_frame_maps_labels_and_predictions_back() -> None:
     """With a tilted camera (pose from a world whose z is up), the batch's inputs are in a
     frame whose z is up, and a prediction equal to the targets maps back to the true OKSMs
     in the camera frame."""
-    rows = _rows(3)
+    rows = moving_rows(3)
     tilt = Rotation.from_euler("xyz", [-110, 5, 30], degrees=True).as_matrix()  # camera looking down
     rows["camera_pose"] = np.stack([make_transform(tilt, [0.0, 0.0, 1.0])] * 3)
     batch = make_batch(rows)

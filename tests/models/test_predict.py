@@ -10,11 +10,11 @@ import torch
 
 from pipeline.models.networks import build_model
 from pipeline.models.predict import combine_draws, predict
-from tests.models.test_models import T, _prediction, _rows
+from tests.models.helpers import T, moving_rows, random_prediction
 
 
 def test_draws_that_flip_an_axis_are_turned_back_before_they_are_averaged() -> None:
-    first = _prediction(2)
+    first = random_prediction(2)
     flipped = replace(first, directions=-first.directions, states=-first.states)
     combined = combine_draws([first, flipped])
     assert torch.allclose(combined.directions, first.directions)  # a plain mean would be zero
@@ -24,7 +24,7 @@ def test_draws_that_flip_an_axis_are_turned_back_before_they_are_averaged() -> N
 
 
 def test_class_heads_are_averaged_as_probabilities() -> None:
-    sure = replace(_prediction(1), dof_logits=torch.tensor([[8.0, 0.0, 0.0]]))
+    sure = replace(random_prediction(1), dof_logits=torch.tensor([[8.0, 0.0, 0.0]]))
     unsure = replace(sure, dof_logits=torch.tensor([[0.0, 1.0, 0.0]]))
     assert combine_draws([sure, unsure, unsure]).dof_logits.argmax(-1).item() == 0
     assert combine_draws([unsure, unsure]).dof_logits.argmax(-1).item() == 1
@@ -38,7 +38,7 @@ def _predict(model: torch.nn.Module, points: np.ndarray, count: int, draws: int)
 def test_more_draws_see_other_points_deterministically() -> None:
     torch.manual_seed(0)
     model = build_model("pokenet", T)
-    points = _rows(2)["points"].numpy()  # type: ignore[union-attr]
+    points = moving_rows(2)["points"].numpy()  # type: ignore[union-attr]
     one, again = _predict(model, points, 16, 1), _predict(model, points, 16, 1)
     four, four_again = _predict(model, points, 16, 4), _predict(model, points, 16, 4)
     assert all(np.array_equal(a, b) for a, b in zip(one, again, strict=True))
