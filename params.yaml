@@ -204,6 +204,7 @@ plan:
   success_share: 0.9           # share of the target opening that counts as opened
   max_deviation: 0.03          # m, largest planned-vs-handle deviation of a success
   pictures_per_joint: 6        # frames of one predicted execution per category
+  workers: 2                   # objects executed side by side, one process each (the outcomes do not depend on it)
   metrics: metrics/plan.json
   report: reports/plan.md
   pictures: plots/plan

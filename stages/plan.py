@@ -88,8 +88,9 @@ def main() -> None:
         ),
         pictures=int(params["pictures_per_joint"]),
     )
-    log.info("%d objects, each executed with its predicted and its true OKSM", len(rows))
-    trials = run_trials(rows, predicted, config)
+    workers = int(params["workers"])
+    log.info("%d objects, each run with its predicted and its true OKSM, %d at a time", len(rows), workers)
+    trials = run_trials(rows, predicted, config, workers)
     summary = summarise(trials)
     write_metrics(summary, params["metrics"])
     atomic_write_text(

@@ -10,9 +10,11 @@ joints with no handle (both count against it).
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import tempfile
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,6 +31,8 @@ from pipeline.sim import procedural
 log = logging.getLogger(__name__)
 #: The plans each object is executed with.
 PLANS = ("predicted", "true")
+#: What a worker needs of a test sample's row.
+JOB_COLUMNS = ("sample_id", "category", "seed", "camera_pose", "oksm")
 
 
 @dataclass(frozen=True)
@@ -64,28 +68,29 @@ class Trial:
         return self.result.success and self.missing == 0
 
 
-def run_trials(
-    rows: Iterable[dict[str, Any]], predicted: dict[str, OKSM], config: TrialConfig
-) -> list[Trial]:
-    """Execute ``predicted[sample_id]`` (camera frame) and each row's true OKSM on the row's
-    procedural object (rebuilt from its category and seed)."""
-    trials: list[Trial] = []
-    pictured: set[str] = set()
-    with tempfile.TemporaryDirectory(prefix="oksm-plan-") as workdir:
-        for row in rows:
-            if row["source"] != "procedural":
-                continue  # PartNet objects: not executed (their handles are not annotated)
+@dataclass(frozen=True)
+class _ObjectJob:
+    """One object's executions, as a worker process receives them."""
+
+    row: dict[str, Any]
+    predicted: OKSM
+    config: TrialConfig
+    pictures: int
+
+
+def _object_trials(job: _ObjectJob) -> list[Trial]:
+    """Both plans of one object, each on a freshly built scene."""
+    row, config = job.row, job.config
+    trials = []
+    try:
+        with tempfile.TemporaryDirectory(prefix="oksm-plan-") as workdir:
             obj = procedural.generate(str(row["category"]), int(row["seed"]), Path(workdir))
             world_from_camera = np.asarray(row["camera_pose"], np.float64).reshape(4, 4)
             truth = transform_oksm(oksm_from_dict(row["oksm"]), world_from_camera)
             grasps = [joint.contact_pose for joint in truth.joints]
             for plan_name in PLANS:
-                plan = (
-                    truth
-                    if plan_name == "true"
-                    else transform_oksm(predicted[row["sample_id"]], world_from_camera)
-                )
-                pictures = config.pictures if plan_name == "predicted" and obj.category not in pictured else 0
+                plan = truth if plan_name == "true" else transform_oksm(job.predicted, world_from_camera)
+                pictures = job.pictures if plan_name == "predicted" else 0
                 used = min(plan.dof, len(grasps))
                 extra = plan.dof - used
                 trimmed = OKSM(plan.object_id, plan.category, "prediction", plan.frames, plan.joints[:used])
@@ -96,17 +101,51 @@ def run_trials(
                     JointOutcome(used + k, "", plan.joints[used + k].type.value, 0.0, reason="no such handle")
                     for k in range(extra)
                 ]
-                trial = Trial(str(row["sample_id"]), plan_name, result, missing=len(grasps) - used)
-                trials.append(trial)
-                if pictures:
-                    pictured.add(obj.category)
-                log.info(
-                    "%s %s: %s (%s)",
-                    row["sample_id"],
-                    plan_name,
-                    "success" if trial.success else "failure",
-                    "; ".join(j.reason for j in result.joints if j.reason) or "every joint opened",
-                )
+                trials.append(Trial(str(row["sample_id"]), plan_name, result, missing=len(grasps) - used))
+    except Exception as error:  # named, and in a form any worker can send back (with its traceback)
+        name = f"{type(error).__name__}: {error}"
+        raise RuntimeError(f"planning trial of {row['sample_id']}: {name}") from error
+    return trials
+
+
+def _executed(jobs: list[_ObjectJob], workers: int) -> Iterator[list[Trial]]:
+    """Each job's trials in job order, executed by ``workers`` processes."""
+    if workers <= 1 or len(jobs) <= 1:
+        yield from map(_object_trials, jobs)
+        return
+    # spawn, not fork: a Vulkan context does not survive a fork.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context) as pool:
+        yield from pool.map(_object_trials, jobs)
+
+
+def run_trials(
+    rows: Iterable[dict[str, Any]], predicted: dict[str, OKSM], config: TrialConfig, workers: int = 1
+) -> list[Trial]:
+    """Execute ``predicted[sample_id]`` (camera frame) and each row's true OKSM on the row's
+    procedural object (rebuilt from its category and seed), ``workers`` objects at a time
+    (each execution builds its own scene, so the outcomes do not depend on ``workers``)."""
+    jobs, pictured = [], set()
+    for row in rows:
+        if row["source"] != "procedural":
+            continue  # PartNet objects: not executed (their handles are not annotated)
+        category = str(row["category"])
+        pictures = config.pictures if category not in pictured else 0
+        if pictures:
+            pictured.add(category)
+        kept = {name: row[name] for name in JOB_COLUMNS}  # not the clouds: the workers rebuild the object
+        jobs.append(_ObjectJob(kept, predicted[row["sample_id"]], config, pictures))
+    trials: list[Trial] = []
+    for found in _executed(jobs, workers):
+        for trial in found:
+            log.info(
+                "%s %s: %s (%s)",
+                trial.sample_id,
+                trial.plan,
+                "success" if trial.success else "failure",
+                "; ".join(j.reason for j in trial.result.joints if j.reason) or "every joint opened",
+            )
+        trials += found
     return trials
 
 

@@ -1,0 +1,58 @@
+"""Planning trials: objects executed side by side give the same outcomes as one at a time."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.oksm import oksm_to_dict
+from pipeline.planning.paths import PathConfig
+from pipeline.planning.robot import RobotConfig
+from pipeline.planning.trial import TrialConfig, run_trials, summarise
+from pipeline.sim import demonstration, procedural
+from pipeline.sim.labels import camera_oksm
+from tests.conftest import require
+from tests.planning.test_execute import SAWYER
+from tests.sim.conftest import require_sapien
+
+
+def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
+    """Two microwaves and a PartNet row (skipped), each planned with its true OKSM as the
+    prediction: two worker processes give the trials of one, in row order (no pictures: a
+    process's first picture costs SAPIEN about 25 s on the CPU driver; the pipeline test takes
+    them with two workers)."""
+    require_sapien()
+    rows, predicted = [], {}
+    for seed in (0, 1):
+        obj = procedural.generate("microwave", seed, tmp_path)
+        demo = demonstration.plan(obj, 12, np.random.default_rng(seed), 0.4)
+        truth = camera_oksm(obj, demo, np.eye(4))
+        sample_id = f"microwave-{seed}"
+        rows.append(
+            {
+                "sample_id": sample_id,
+                "category": "microwave",
+                "source": "procedural",
+                "seed": seed,
+                "camera_pose": np.eye(4).reshape(-1),
+                "oksm": oksm_to_dict(truth),
+            }
+        )
+        predicted[sample_id] = truth
+    rows.insert(1, {**rows[0], "sample_id": "partnet-7128", "source": "partnet"})
+    short = PathConfig(step_deg=3.0, target_deg=30.0)  # doors opened 30° in 3° steps
+    config = TrialConfig(robot=RobotConfig(urdf=str(require(SAWYER))), paths=short)
+    alone = run_trials(rows, predicted, config, workers=1)
+    together = run_trials(rows, predicted, config, workers=2)
+    assert [(t.sample_id, t.plan) for t in together] == [
+        ("microwave-0", "predicted"),
+        ("microwave-0", "true"),
+        ("microwave-1", "predicted"),
+        ("microwave-1", "true"),
+    ]
+    assert [(t.sample_id, t.plan) for t in alone] == [(t.sample_id, t.plan) for t in together]
+    for one, two in zip(alone, together, strict=True):
+        assert [vars(j) for j in one.result.joints] == [vars(j) for j in two.result.joints]
+    assert summarise(alone) == summarise(together)
+    assert summarise(together)["true"]["success"] == 1.0
