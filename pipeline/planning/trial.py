@@ -73,9 +73,13 @@ class _ObjectJob:
     """One object's executions, as a worker process receives them."""
 
     row: dict[str, Any]
+    """The test sample's ``JOB_COLUMNS``."""
     predicted: OKSM
+    """Its predicted OKSM (camera frame)."""
     config: TrialConfig
+    """The arm, paths and thresholds."""
     pictures: int
+    """Pictures per joint of the predicted execution (0: none)."""
 
 
 def _object_trials(job: _ObjectJob) -> list[Trial]:
