@@ -22,6 +22,7 @@ stages:
     deps:
       - stages/render_sim.py
       - pipeline/sim
+      - pipeline/workers.py
       - pipeline/shards
       - pipeline/geometry/front.py
       - pipeline/geometry/transforms.py
@@ -45,6 +46,7 @@ stages:
       - pipeline/recorder
       - pipeline/recordings/writers.py
       - pipeline/sim
+      - pipeline/workers.py
     params:
       - record
     outs:
@@ -180,6 +182,7 @@ stages:
     deps:
       - stages/plan.py
       - pipeline/planning
+      - pipeline/workers.py
       - pipeline/models
       - pipeline/geometry/front.py
       - pipeline/geometry/transforms.py

@@ -10,11 +10,9 @@ joints with no handle (both count against it).
 from __future__ import annotations
 
 import logging
-import multiprocessing
 import tempfile
 from collections import defaultdict
-from collections.abc import Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -27,6 +25,7 @@ from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import PathConfig, transform_oksm
 from pipeline.planning.robot import RobotConfig
 from pipeline.sim import procedural
+from pipeline.workers import spawn_map
 
 log = logging.getLogger(__name__)
 #: The plans each object is executed with.
@@ -112,17 +111,6 @@ def _object_trials(job: _ObjectJob) -> list[Trial]:
     return trials
 
 
-def _executed(jobs: list[_ObjectJob], workers: int) -> Iterator[list[Trial]]:
-    """Each job's trials in job order, executed by ``workers`` processes."""
-    if workers <= 1 or len(jobs) <= 1:
-        yield from map(_object_trials, jobs)
-        return
-    # spawn, not fork: a Vulkan context does not survive a fork.
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context) as pool:
-        yield from pool.map(_object_trials, jobs)
-
-
 def run_trials(
     rows: Iterable[dict[str, Any]], predicted: dict[str, OKSM], config: TrialConfig, workers: int = 1
 ) -> list[Trial]:
@@ -140,7 +128,7 @@ def run_trials(
         kept = {name: row[name] for name in JOB_COLUMNS}  # not the clouds: the workers rebuild the object
         jobs.append(_ObjectJob(kept, predicted[row["sample_id"]], config, pictures))
     trials: list[Trial] = []
-    for found in _executed(jobs, workers):
+    for found in spawn_map(_object_trials, jobs, workers):
         for trial in found:
             log.info(
                 "%s %s: %s (%s)",

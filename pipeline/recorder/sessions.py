@@ -7,15 +7,14 @@ message encoding) with another's rendering.
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from pipeline.recorder.record import RecorderConfig, record_session
 from pipeline.sim import procedural
+from pipeline.workers import spawn_map
 
 
 @dataclass(frozen=True)
@@ -76,10 +75,4 @@ def _record(job: SessionJob) -> dict[str, Any]:
 def record_sessions(jobs: Sequence[SessionJob], workers: int) -> Iterator[dict[str, Any]]:
     """Record every job with ``workers`` processes; yields each session's summary in job order.
     A session that fails raises a RuntimeError naming it and its error."""
-    if workers <= 1 or len(jobs) <= 1:
-        yield from (_record(job) for job in jobs)
-        return
-    # spawn, not fork: a Vulkan context does not survive a fork.
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=context) as pool:
-        yield from pool.map(_record, jobs)
+    yield from spawn_map(_record, jobs, workers)

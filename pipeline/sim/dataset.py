@@ -10,11 +10,9 @@ passes ``max_failure_ratio``, and even then the samples that worked are written.
 from __future__ import annotations
 
 import logging
-import multiprocessing
 import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,6 +24,7 @@ from pipeline.sim import partnet
 from pipeline.sim.procedural import CATEGORIES
 from pipeline.sim.render import Renderer, make_renderer, resolve_backend
 from pipeline.sim.sample import SampleSettings, SampleTask, Timings, render_sample
+from pipeline.workers import spawn_map
 
 log = logging.getLogger(__name__)
 
@@ -136,16 +135,7 @@ def _run_task(task: SampleTask) -> Outcome:
 
 def render_tasks(tasks: Sequence[SampleTask], config: SimDatasetConfig, backend: str) -> Iterator[Outcome]:
     """Outcomes of ``tasks`` in plan order, rendered by ``config.workers`` processes."""
-    if config.workers <= 1:
-        _init_worker(backend, config.settings)
-        yield from map(_run_task, tasks)
-        return
-    # spawn, not fork: a Vulkan context does not survive a fork.
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        config.workers, mp_context=context, initializer=_init_worker, initargs=(backend, config.settings)
-    ) as pool:
-        yield from pool.map(_run_task, tasks, chunksize=1)
+    yield from spawn_map(_run_task, tasks, config.workers, _init_worker, (backend, config.settings))
 
 
 @dataclass
