@@ -107,10 +107,14 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 150                  # 2700 steps of 16, the same for every model (6-8 min per model on the
-                               #   2 cores of 2026-12-18); Pokenet sim_test 2.0° / 4.5 cm, against 2.29° /
-                               #   5.00 cm at 133 epochs (2394 steps, the default until 2026-12-18)
+  epochs: 150                  # 2700 steps of 16, the same for every model (5.5-6.5 min per model on the
+                               #   2 cores of 2026-12-18 with the encoder below); with the wider encoder of
+                               #   before, Pokenet sim_test 2.0° / 4.5 cm, against 2.29° / 5.00 cm at 133
+                               #   epochs (2394 steps, the default until 2026-12-18)
   batch_size: 16
+  encoder: [64, 64, 128]       # widths of the per-point MLP's layers (the last is the frame feature's), every model:
+                               #   a training step 93 against 161 ms at [64, 128, 256] (the default until 2026-12-18),
+                               #   side by side; Pokenet sim_test 1.5° / 4.6 cm against 2.0° / 4.3 cm (the default runs)
   points: 128                  # points per frame the model sees (a random subset of the shards' 1024): 128
                                #   steps twice as fast as 256, and twice the steps beat twice the points
                                #   (both cues: sim_test 5.8° / 6.2 cm against 5.2° / 9.4 cm at 256 and 50 epochs)

@@ -46,6 +46,9 @@ MOTION_CUES = ("first", "before")
 #: Default ``direction_shrink`` of Pokenet's direction head (see ``shrink_small_components``).
 DIRECTION_SHRINK = 0.1
 
+#: Default widths of the per-point MLP's layers (``PointNetEncoder``); the last is the feature's.
+ENCODER_WIDTHS = (64, 128, 256)
+
 
 def shrink_small_components(directions: torch.Tensor, tau: float | torch.Tensor) -> torch.Tensor:
     """(..., 3) directions with every component much smaller than ``tau`` x their length pulled
@@ -84,16 +87,18 @@ class PointNetEncoder(nn.Module):
     ties, which took half of Pokenet's training step (2.5-3.4x slower forward and backward,
     ``benchmarks/train.py``'s last line)."""
 
-    def __init__(self, width: int = 256, channels: int = _channels(MOTION_CUES)) -> None:
+    def __init__(
+        self, widths: tuple[int, ...] = ENCODER_WIDTHS, channels: int = _channels(MOTION_CUES)
+    ) -> None:
         super().__init__()
-        self.mlp = nn.Sequential(
-            nn.Linear(channels, 64),
-            nn.ReLU(),
-            nn.Linear(64, 128),
-            nn.ReLU(),
-            nn.Linear(128, width),
-        )
-        self.norm = nn.LayerNorm(width)
+        if not widths or min(widths) < 1:
+            raise ValueError(f"encoder widths must be one or more positive layer widths, not {list(widths)}")
+        self.widths = tuple(int(w) for w in widths)
+        layers: list[nn.Module] = []
+        for inputs, outputs in zip((channels, *self.widths[:-1]), self.widths, strict=True):
+            layers += [nn.Linear(inputs, outputs), nn.ReLU()]
+        self.mlp = nn.Sequential(*layers[:-1])  # no ReLU after the last layer: the max takes signed features
+        self.norm = nn.LayerNorm(self.widths[-1])
 
     def forward(self, points: torch.Tensor) -> torch.Tensor:
         """(M, N, channels) clouds (points and their motion, ``with_motion``) to (M, width) features."""
@@ -161,6 +166,7 @@ class Pokenet(nn.Module):
         slots: int = SLOTS,
         cues: tuple[str, ...] = MOTION_CUES,
         direction_shrink: float = DIRECTION_SHRINK,
+        encoder: tuple[int, ...] = ENCODER_WIDTHS,
     ) -> None:
         super().__init__()
         self.frames, self.slots, self.temporal, self.cues = frames, slots, temporal, tuple(cues)
@@ -168,8 +174,8 @@ class Pokenet(nn.Module):
             raise ValueError(f"direction_shrink must be >= 0, not {direction_shrink}")
         self.direction_shrink: torch.Tensor
         self.register_buffer("direction_shrink", torch.tensor(float(direction_shrink)))
-        self.encoder = PointNetEncoder(256, _channels(self.cues))
-        self.project = nn.Linear(2 * 256, width)
+        self.encoder = PointNetEncoder(encoder, _channels(self.cues))
+        self.project = nn.Linear(2 * self.encoder.widths[-1], width)
         self.time = nn.Embedding(frames, width)
         self.sequence: nn.Module
         if temporal == "transformer":
@@ -224,11 +230,12 @@ class ScrewNetK(nn.Module):
         layers: int = 2,
         slots: int = SLOTS,
         cues: tuple[str, ...] = MOTION_CUES,
+        encoder: tuple[int, ...] = ENCODER_WIDTHS,
     ) -> None:
         super().__init__()
         self.frames, self.slots, self.cues = frames, slots, tuple(cues)
-        self.encoder = PointNetEncoder(width, _channels(self.cues))
-        self.lstm = nn.LSTM(width, width, layers, batch_first=True)
+        self.encoder = PointNetEncoder(encoder, _channels(self.cues))
+        self.lstm = nn.LSTM(self.encoder.widths[-1], width, layers, batch_first=True)
         self.trunk = nn.Sequential(nn.Linear(width, 256), nn.ReLU())
         self.dof = nn.Linear(256, slots)
         self.joint_type = nn.Linear(256, slots * 2)
@@ -262,15 +269,21 @@ class ScrewNetK(nn.Module):
 
 
 def build_model(
-    kind: str, frames: int, cues: tuple[str, ...] = MOTION_CUES, direction_shrink: float = DIRECTION_SHRINK
+    kind: str,
+    frames: int,
+    cues: tuple[str, ...] = MOTION_CUES,
+    direction_shrink: float = DIRECTION_SHRINK,
+    encoder: tuple[int, ...] = ENCODER_WIDTHS,
 ) -> nn.Module:
     """``pokenet``, ``gru`` (Pokenet with a GRU) or ``screwnet``, reading the motion ``cues``
-    of ``with_motion`` besides the points; ``direction_shrink``: Pokenet's and the GRU's
-    (ScrewNet* keeps its Plücker line as Jain et al. predict it)."""
+    of ``with_motion`` besides the points through a per-point MLP of these ``encoder`` widths;
+    ``direction_shrink``: Pokenet's and the GRU's (ScrewNet* keeps its Plücker line as Jain et
+    al. predict it)."""
+    encoder = tuple(encoder)
     if kind == "pokenet":
-        return Pokenet(frames, "transformer", cues=cues, direction_shrink=direction_shrink)
+        return Pokenet(frames, "transformer", cues=cues, direction_shrink=direction_shrink, encoder=encoder)
     if kind == "gru":
-        return Pokenet(frames, "gru", cues=cues, direction_shrink=direction_shrink)
+        return Pokenet(frames, "gru", cues=cues, direction_shrink=direction_shrink, encoder=encoder)
     if kind == "screwnet":
-        return ScrewNetK(frames, cues=cues)
+        return ScrewNetK(frames, cues=cues, encoder=encoder)
     raise ValueError(f"unknown model {kind!r} (pokenet, gru or screwnet)")

@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import MOTION_CUES
+from pipeline.models.networks import ENCODER_WIDTHS, MOTION_CUES, PointNetEncoder
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -197,7 +197,18 @@ def save_checkpoint(model: nn.Module, kind: str, frames: int, path: str | Path, 
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(f".{path.name}.tmp")
     cues = list(getattr(model, "cues", MOTION_CUES))
-    saved = {"kind": kind, "frames": frames, "cues": cues, "state_dict": model.state_dict(), "card": card}
+    encoder = model.get_submodule("encoder")
+    if not isinstance(encoder, PointNetEncoder):
+        raise TypeError(f"{kind}: its encoder is a {type(encoder).__name__}, not a PointNetEncoder")
+    widths = list(encoder.widths)
+    saved = {
+        "kind": kind,
+        "frames": frames,
+        "cues": cues,
+        "encoder": widths,
+        "state_dict": model.state_dict(),
+        "card": card,
+    }
     torch.save(saved, temporary)
     temporary.replace(path)
 
@@ -210,7 +221,12 @@ def load_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any]]:
         saved = torch.load(Path(path), map_location="cpu", weights_only=False)
     except (OSError, RuntimeError, pickle.UnpicklingError, EOFError) as error:
         raise ValueError(f"{path}: not a readable checkpoint ({error})") from error
-    model = build_model(saved["kind"], int(saved["frames"]), tuple(saved.get("cues", MOTION_CUES)))
+    model = build_model(
+        saved["kind"],
+        int(saved["frames"]),
+        tuple(saved.get("cues", MOTION_CUES)),
+        encoder=tuple(saved.get("encoder", ENCODER_WIDTHS)),  # saved before they were a param: the old widths
+    )
     state = dict(saved["state_dict"])
     if hasattr(model, "direction_shrink") and "direction_shrink" not in state:
         state["direction_shrink"] = torch.tensor(0.0)  # saved before the shrink: trained without it

@@ -10,14 +10,21 @@ import pytest
 import torch
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
+from torch import nn
 
 from pipeline.geometry import make_transform
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.card import DEFAULT_POINTS, trained_points
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import Prediction, build_model, shrink_small_components, with_motion
+from pipeline.models.networks import (
+    ENCODER_WIDTHS,
+    Prediction,
+    build_model,
+    shrink_small_components,
+    with_motion,
+)
 from pipeline.models.predict import to_oksms
-from pipeline.models.targets import SLOTS, make_batch
+from pipeline.models.targets import SLOTS, make_batch, object_frame, take_points
 from pipeline.models.train import load_checkpoint, save_checkpoint
 from tests.models.helpers import T, moving_rows, random_prediction
 
@@ -182,7 +189,7 @@ def test_overfitting_eight_samples_drives_the_loss_near_zero(kind: str) -> None:
 
 @pytest.mark.parametrize("kind, cues", [("pokenet", ("first", "before")), ("screwnet", ("first",))])
 def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ...]) -> None:
-    model = build_model(kind, T, cues, direction_shrink=0.1).eval()
+    model = build_model(kind, T, cues, direction_shrink=0.1, encoder=(32, 48)).eval()
     batch = make_batch(moving_rows(2))
     save_checkpoint(model, kind, T, tmp_path / "m" / "model.pt", {"model": kind, "params": {"points": 64}})
     loaded, card = load_checkpoint(tmp_path / "m" / "model.pt")
@@ -190,6 +197,7 @@ def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ..
     assert trained_points(card) == 64  # what plan, evaluate and the CLI feed it
     assert trained_points({"model": kind}) == DEFAULT_POINTS  # a card without its params
     assert loaded.cues == cues  # rebuilt with the motion channels it was trained on
+    assert loaded.encoder.widths == (32, 48)  # and its per-point MLP's widths
     if kind != "screwnet":  # and with its direction shrink
         assert float(loaded.direction_shrink) == pytest.approx(0.1)
     with torch.no_grad():
@@ -198,6 +206,23 @@ def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ..
     (tmp_path / "broken.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ValueError, match=r"broken\.pt: not a readable checkpoint"):
         load_checkpoint(tmp_path / "broken.pt")
+
+
+def test_the_encoder_widths_shape_the_per_point_mlp_and_a_checkpoint_without_them_gets_the_old_ones(
+    tmp_path: Path,
+) -> None:
+    narrow = build_model("screwnet", T, ("first",), encoder=(16, 24, 40))
+    linears = [layer for layer in narrow.encoder.mlp if isinstance(layer, nn.Linear)]
+    assert [(layer.in_features, layer.out_features) for layer in linears] == [(6, 16), (16, 24), (24, 40)]
+    assert narrow.lstm.input_size == 40 and narrow.encoder.norm.normalized_shape == (40,)
+    with pytest.raises(ValueError, match="encoder widths"):
+        build_model("pokenet", T, encoder=(64, 0))
+    model = build_model("pokenet", T, ("first",)).eval()
+    saved = torch.load(_saved(model, tmp_path / "new.pt"), weights_only=False)
+    del saved["encoder"]  # as checkpoints were saved before the widths were a param
+    torch.save(saved, tmp_path / "old.pt")
+    loaded, _ = load_checkpoint(tmp_path / "old.pt")
+    assert loaded.encoder.widths == ENCODER_WIDTHS == (64, 128, 256)
 
 
 def test_a_checkpoint_from_before_the_direction_shrink_loads_without_it(tmp_path: Path) -> None:
@@ -291,3 +316,42 @@ def test_the_object_frame_maps_labels_and_predictions_back() -> None:
         for joint, true in zip(oksm.joints, truth["joints"], strict=True):
             assert np.allclose(joint.direction, true["direction"], atol=1e-5)
             assert np.allclose(joint.position, true["position"], atol=1e-4)
+
+
+def test_stored_fronts_give_the_object_frame_and_the_labels_follow_it() -> None:
+    rows = moving_rows(3)
+    tilt = Rotation.from_euler("xyz", [-110, 5, 30], degrees=True).as_matrix()
+    rows["camera_pose"] = np.stack([make_transform(tilt, [0.0, 0.0, 1.0])] * 3)
+    rows["front_yaw"] = np.array([0.4, float("nan"), -2.0])  # NaN: a front the clouds do not tell
+    batch, again = make_batch(rows), make_batch(rows)  # the second from the memoised frames
+    for b, yaw in enumerate([0.4, 0.0, -2.0]):
+        expected = object_frame(rows["camera_pose"][b], np.empty((0, 0, 3)), yaw)
+        assert np.allclose(batch.rotation[b].double().numpy(), expected, atol=1e-6)
+    for name, value in vars(batch).items():
+        assert value is None or torch.equal(value, vars(again)[name]), name
+    for b, oksm in enumerate(rows["oksm"]):  # type: ignore[arg-type]
+        joints = oksm["joints"]
+        for k, joint in enumerate(joints):
+            states = torch.tensor(joint["states"], dtype=torch.float32)
+            prismatic = joint["type"] == "prismatic"
+            assert torch.allclose(batch.states[b, k], states / batch.scale[b] if prismatic else states)
+            turned = batch.rotation[b].double() @ torch.tensor(joint["direction"], dtype=torch.float64)
+            assert torch.allclose(batch.directions[b, k], turned.float(), atol=1e-6)
+        assert batch.directions[b, len(joints) :].tolist() == [[0.0, 0.0, 1.0]] * (SLOTS - len(joints))
+        assert not batch.positions[b, len(joints) :].any() and not batch.states[b, len(joints) :].any()
+
+
+def test_a_point_subset_is_distinct_points_of_each_frame_drawn_from_the_seed() -> None:
+    batch = make_batch(moving_rows(2))
+    B, _, N, _ = batch.points.shape
+    numbered = torch.arange(B * T * N, dtype=torch.float32).reshape(B, T, N, 1).expand(B, T, N, 3)
+    batch = replace(batch, points=numbered.contiguous())  # each point's value is its own number
+    first = take_points(batch, 20, torch.Generator().manual_seed(3))
+    second = take_points(batch, 20, torch.Generator().manual_seed(3))
+    other = take_points(batch, 20, torch.Generator().manual_seed(4))
+    assert first.points.shape == (B, T, 20, 3) and torch.equal(first.points, second.points)
+    assert not torch.equal(first.points, other.points)
+    taken = first.points[..., 0].long() - torch.arange(B * T).reshape(B, T, 1) * N  # index within its frame
+    assert taken.min() >= 0 and taken.max() < N  # every point from its own frame
+    assert all(len(set(row.tolist())) == 20 for row in taken.reshape(-1, 20))  # none twice
+    assert take_points(batch, 10_000, torch.Generator()) is batch  # asking for more keeps them all
