@@ -13,7 +13,8 @@ the input's preparation (object frame, front estimate, normalisation: ``make_bat
 front estimated as for a raw recording since the row's stored ``front_yaw`` is left out).
 Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder used
 until 2026-12-18) against ``max`` (what it uses now), side by side on Pokenet's per-point
-features of one batch (README, the `benchmarks/train.py` list).
+features of one batch (README, the `benchmarks/train.py` list); and Pokenet's training rate
+with the per-point MLP of before (64, 128, 256) against the params' ``encoder``, side by side.
 Needs the simulated shards (`dvc repro render_sim`).
 """
 
@@ -27,13 +28,15 @@ import torch
 from pipeline.models.augment import augment
 from pipeline.models.job import train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import build_model, with_motion
+from pipeline.models.networks import ENCODER_WIDTHS, build_model, with_motion
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.models.train import TrainConfig, batches, iterate_batches
 from pipeline.params import load_params
 from pipeline.shards.torch_dataset import ShardStream
 
 LOADER_GOAL, INFERENCE_GOAL_MS = 3.0, 20.0
+#: The per-point MLP's widths until 2026-12-18, timed against the params' on the last line.
+WIDER_ENCODER = (64, 128, 256)
 
 
 def loader_rate(stream: ShardStream, config: TrainConfig, count: int) -> tuple[float, list[Batch]]:
@@ -53,6 +56,22 @@ def loader_rate(stream: ShardStream, config: TrainConfig, count: int) -> tuple[f
                 break
         epoch += 1
     return samples / (time.perf_counter() - start), made
+
+
+def training_rate(model: torch.nn.Module, made: list[Batch]) -> float:
+    """Training samples per second of ``model`` over the batches ``made`` (forward, backward,
+    step), the first step left out as a warm-up (allocations, first kernels)."""
+    optimiser = torch.optim.AdamW(model.parameters())
+    samples, start = 0, time.perf_counter()
+    for step, batch in enumerate(made):
+        if step == 1:
+            samples, start = 0, time.perf_counter()
+        loss = total_loss(loss_terms(model(batch.points), batch), LossWeights())
+        optimiser.zero_grad()
+        loss.backward()  # type: ignore[no-untyped-call]
+        optimiser.step()
+        samples += batch.points.shape[0]
+    return samples / (time.perf_counter() - start)
 
 
 def pooling_ms(features: torch.Tensor, use_max: bool, runs: int = 20) -> float:
@@ -99,21 +118,11 @@ def main() -> None:
     )
     row = next(iter(stream))
     worst_ratio, worst_ms = float("inf"), 0.0
+    encoder = tuple(int(w) for w in params.get("encoder", ENCODER_WIDTHS))
     for kind in ("pokenet", "gru", "screwnet"):
         cues = tuple(params["motion_cues"][kind])
-        model = build_model(kind, frames, cues, float(params["direction_shrink"]))
-        optimiser = torch.optim.AdamW(model.parameters())
-        samples = 0
-        start = time.perf_counter()
-        for step, batch in enumerate(made):
-            if step == 1:  # the first step (allocations, first kernels) is a warm-up
-                samples, start = 0, time.perf_counter()
-            loss = total_loss(loss_terms(model(batch.points), batch), LossWeights())
-            optimiser.zero_grad()
-            loss.backward()  # type: ignore[no-untyped-call]
-            optimiser.step()
-            samples += batch.points.shape[0]
-        training = samples / (time.perf_counter() - start)
+        model = build_model(kind, frames, cues, float(params["direction_shrink"]), encoder)
+        training = training_rate(model, made)
         model.eval()
         one = made[0].points[:1]
         with torch.no_grad():
@@ -134,7 +143,7 @@ def main() -> None:
     print(f"loader/model: worst {worst_ratio:.1f} (goal >= {LOADER_GOAL})")
     print(f"inference at batch 1 with its input: worst {worst_ms:.1f} ms (goal <= {INFERENCE_GOAL_MS})")
     cues = tuple(params["motion_cues"]["pokenet"])
-    per_point = build_model("pokenet", frames, cues).get_submodule("encoder.mlp")
+    per_point = build_model("pokenet", frames, cues, encoder=encoder).get_submodule("encoder.mlp")
     with torch.no_grad():  # Pokenet's per-point features of the first batch, before pooling
         features = per_point(with_motion(made[0].points, cues).flatten(0, 1))
     clouds, points, channels = features.shape
@@ -143,6 +152,15 @@ def main() -> None:
         f"pooling over {points} points x {channels} channels, {clouds} clouds, forward + backward: "
         f"amax {with_amax:.1f} ms, max {with_max:.1f} ms (the encoder's, {with_amax / with_max:.1f}x faster)"
     )
+    if encoder != WIDER_ENCODER:
+        torch.manual_seed(0)
+        wider = training_rate(build_model("pokenet", frames, cues, encoder=WIDER_ENCODER), made)
+        torch.manual_seed(0)
+        narrow = training_rate(build_model("pokenet", frames, cues, encoder=encoder), made)
+        print(
+            f"Pokenet's per-point MLP {list(WIDER_ENCODER)} against {list(encoder)} (train.encoder): "
+            f"{wider:.0f} against {narrow:.0f} samples/s ({narrow / wider:.2f}x)"
+        )
 
 
 if __name__ == "__main__":
