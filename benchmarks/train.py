@@ -28,15 +28,13 @@ import torch
 from pipeline.models.augment import augment
 from pipeline.models.job import train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import ENCODER_WIDTHS, build_model, with_motion
+from pipeline.models.networks import ENCODER_WIDTHS, LEGACY_ENCODER_WIDTHS, build_model, with_motion
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.models.train import TrainConfig, batches, iterate_batches
 from pipeline.params import load_params
 from pipeline.shards.torch_dataset import ShardStream
 
 LOADER_GOAL, INFERENCE_GOAL_MS = 3.0, 20.0
-#: The per-point MLP's widths until 2026-12-18, timed against the params' on the last line.
-WIDER_ENCODER = (64, 128, 256)
 
 
 def loader_rate(stream: ShardStream, config: TrainConfig, count: int) -> tuple[float, list[Batch]]:
@@ -118,7 +116,7 @@ def main() -> None:
     )
     row = next(iter(stream))
     worst_ratio, worst_ms = float("inf"), 0.0
-    encoder = tuple(int(w) for w in params.get("encoder", ENCODER_WIDTHS))
+    encoder = tuple(params.get("encoder", ENCODER_WIDTHS))
     for kind in ("pokenet", "gru", "screwnet"):
         cues = tuple(params["motion_cues"][kind])
         model = build_model(kind, frames, cues, float(params["direction_shrink"]), encoder)
@@ -152,13 +150,13 @@ def main() -> None:
         f"pooling over {points} points x {channels} channels, {clouds} clouds, forward + backward: "
         f"amax {with_amax:.1f} ms, max {with_max:.1f} ms (the encoder's, {with_amax / with_max:.1f}x faster)"
     )
-    if encoder != WIDER_ENCODER:
+    if encoder != LEGACY_ENCODER_WIDTHS:
         torch.manual_seed(0)
-        wider = training_rate(build_model("pokenet", frames, cues, encoder=WIDER_ENCODER), made)
+        wider = training_rate(build_model("pokenet", frames, cues, encoder=LEGACY_ENCODER_WIDTHS), made)
         torch.manual_seed(0)
         narrow = training_rate(build_model("pokenet", frames, cues, encoder=encoder), made)
         print(
-            f"Pokenet's per-point MLP {list(WIDER_ENCODER)} against {list(encoder)} (train.encoder): "
+            f"Pokenet's per-point MLP {list(LEGACY_ENCODER_WIDTHS)} against {list(encoder)} (train.encoder): "
             f"{wider:.0f} against {narrow:.0f} samples/s ({narrow / wider:.2f}x)"
         )
 

@@ -48,7 +48,7 @@ def run(
     # The motion channels each model reads (``train.motion_cues``; a fine-tune keeps its init's).
     cues = tuple(params.get("motion_cues", {}).get(kind, MOTION_CUES))
     shrink = float(params.get("direction_shrink", DIRECTION_SHRINK))  # a fine-tune keeps its init's too
-    encoder = tuple(int(w) for w in params.get("encoder", ENCODER_WIDTHS))  # and its init's widths
+    encoder = tuple(params.get("encoder", ENCODER_WIDTHS))  # and its init's widths
     model = build_model(kind, frames, cues, shrink, encoder) if init is None else load_checkpoint(init)[0]
     start = time.perf_counter()
     try:

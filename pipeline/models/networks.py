@@ -46,8 +46,11 @@ MOTION_CUES = ("first", "before")
 #: Default ``direction_shrink`` of Pokenet's direction head (see ``shrink_small_components``).
 DIRECTION_SHRINK = 0.1
 
-#: Default widths of the per-point MLP's layers (``PointNetEncoder``); the last is the feature's.
-ENCODER_WIDTHS = (64, 128, 256)
+#: Default widths of the per-point MLP's layers (``PointNetEncoder``; ``train.encoder``); the
+#: last is the feature's.
+ENCODER_WIDTHS = (64, 64, 128)
+#: The widths every model had until 2026-12-18: what a checkpoint saved without its widths has.
+LEGACY_ENCODER_WIDTHS = (64, 128, 256)
 
 
 def shrink_small_components(directions: torch.Tensor, tau: float | torch.Tensor) -> torch.Tensor:

@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import ENCODER_WIDTHS, MOTION_CUES, PointNetEncoder
+from pipeline.models.networks import LEGACY_ENCODER_WIDTHS, MOTION_CUES, PointNetEncoder
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -225,7 +225,7 @@ def load_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any]]:
         saved["kind"],
         int(saved["frames"]),
         tuple(saved.get("cues", MOTION_CUES)),
-        encoder=tuple(saved.get("encoder", ENCODER_WIDTHS)),  # saved before they were a param: the old widths
+        encoder=tuple(saved.get("encoder", LEGACY_ENCODER_WIDTHS)),  # saved before the widths were
     )
     state = dict(saved["state_dict"])
     if hasattr(model, "direction_shrink") and "direction_shrink" not in state:

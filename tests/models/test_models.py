@@ -17,7 +17,7 @@ from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.card import DEFAULT_POINTS, trained_points
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import (
-    ENCODER_WIDTHS,
+    LEGACY_ENCODER_WIDTHS,
     Prediction,
     build_model,
     shrink_small_components,
@@ -217,12 +217,12 @@ def test_the_encoder_widths_shape_the_per_point_mlp_and_a_checkpoint_without_the
     assert narrow.lstm.input_size == 40 and narrow.encoder.norm.normalized_shape == (40,)
     with pytest.raises(ValueError, match="encoder widths"):
         build_model("pokenet", T, encoder=(64, 0))
-    model = build_model("pokenet", T, ("first",)).eval()
+    model = build_model("pokenet", T, ("first",), encoder=LEGACY_ENCODER_WIDTHS).eval()
     saved = torch.load(_saved(model, tmp_path / "new.pt"), weights_only=False)
     del saved["encoder"]  # as checkpoints were saved before the widths were a param
     torch.save(saved, tmp_path / "old.pt")
     loaded, _ = load_checkpoint(tmp_path / "old.pt")
-    assert loaded.encoder.widths == ENCODER_WIDTHS == (64, 128, 256)
+    assert loaded.encoder.widths == LEGACY_ENCODER_WIDTHS == (64, 128, 256)
 
 
 def test_a_checkpoint_from_before_the_direction_shrink_loads_without_it(tmp_path: Path) -> None:
