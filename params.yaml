@@ -181,11 +181,15 @@ evaluate:
   real: data/shards/real       # test split: the recordings set
   held_out: [furniture]
   points: null                 # points per frame; null: as many as each model was trained on (analytic: 256)
-  draws: 4                     # point subsets of each frame a model sees, its predictions combined (sign-aligned
-                               #   means): three seeds of each, sim_test, axis 1, against one draw: Pokenet 1.72° /
-                               #   4.50 cm (1.86° / 4.69), ScrewNet* 1.73° / 4.83 (1.83° / 5.03), GRU 4.74° (4.81°);
-                               #   over four subset seeds (--seed of oksm evaluate, 300 objects) Pokenet's overall
-                               #   moves by 0.05° / 0.04 cm (sd) against 0.11° / 0.11 cm with one draw
+  draws: 2                     # point subsets of each frame a model sees, its predictions combined (sign-aligned
+                               #   means); over four subset seeds (--seed of oksm evaluate, 300 objects) Pokenet's
+                               #   overall moved by 0.05° / 0.04 cm (sd) at four draws against 0.11° / 0.11 cm at one
+  mirror: true                 # each subset also seen mirrored left to right (as training does half the time), the
+                               #   prediction turned back and combined: two draws mirrored are the passes of four draws
+                               #   plain and do better, sim_test axis 1 Pokenet 1.08° / 4.58 cm against 1.46° / 4.60,
+                               #   GRU 1.66° / 8.47 against 2.38° / 8.84, ScrewNet* 1.31° / 4.72 against 1.44° / 5.07;
+                               #   300 fresh objects, three seeds: Pokenet 2.05° / 4.67 against 2.21° / 4.75, ScrewNet*
+                               #   2.26° / 5.11 against 2.76° / 5.23 (four draws mirrored: Pokenet sim_test 1.06°)
   featured: pokenet            # the model drawn in the sample pictures
   metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares
   table: reports/results.md
@@ -196,7 +200,8 @@ plan:
   data: data/shards/sim        # its test split's procedural samples are the objects
   model: models/sim/pokenet/model.pt
   per_category: 3              # objects per category (first by sample id)
-  draws: 4                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
+  draws: 2                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
+  mirror: true                 # each also seen mirrored, as evaluate.mirror
   robot:
     urdf: ../shared/realdata/robots/sawyer/sawyer.urdf
     end_effector: right_gripper_tip

@@ -163,6 +163,7 @@ def _predict(args: argparse.Namespace) -> int:
         points,
         camera_poses=sample.camera_pose[None],
         draws=args.draws,
+        mirror=args.mirror,
     )[0]
     out = Path(args.out)
     save_json(oksm, out / f"{name}.oksm.json")
@@ -220,7 +221,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         except (ValueError, FileNotFoundError) as error:
             print(f"error: {error}", file=sys.stderr)
             return 2
-        results = evaluate(predictor, test_set, points, draws=args.draws, seed=args.seed)
+        results = evaluate(predictor, test_set, points, draws=args.draws, seed=args.seed, mirror=args.mirror)
         metrics[name] = {args.split: summarize(r.comparison for r in results)}
         print(f"{name}: {len(results)} samples of {args.data}/{args.split}", file=sys.stderr)
     print(results_table(metrics, [args.split]))
@@ -228,6 +229,17 @@ def _evaluate(args: argparse.Namespace) -> int:
         write_metrics({name: by_set[args.split] for name, by_set in metrics.items()}, args.json)
         print(f"metrics: {args.json}", file=sys.stderr)
     return 0
+
+
+def _add_draw_options(parser: argparse.ArgumentParser) -> None:
+    """How a model sees each sample: point subsets, and each also mirrored (``predict``)."""
+    parser.add_argument("--draws", type=int, default=DRAWS, help="point subsets a frame, combined")
+    parser.add_argument(
+        "--mirror",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="also see each subset mirrored left to right, the predictions combined",
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -265,7 +277,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--points", type=int, help="points per frame the model sees (default: as many as it was trained on)"
     )
     predict.add_argument("--category", default="unknown", help="written into the OKSM (not used to predict)")
-    predict.add_argument("--draws", type=int, default=DRAWS, help="point subsets a frame, combined")
+    _add_draw_options(predict)
     predict.set_defaults(run=_predict)
     score = commands.add_parser(
         "evaluate", help="score models on any sequence dataset's split, with the evaluate stage's metrics"
@@ -275,7 +287,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     score.add_argument("--split", default="test")
     score.add_argument("--points", type=int, help="points per frame (default: as each model was trained)")
     score.add_argument("--json", type=Path, help="also write the metrics per model here")
-    score.add_argument("--draws", type=int, default=DRAWS, help="point subsets a frame, combined")
+    _add_draw_options(score)
     score.add_argument("--seed", type=int, default=0, help="seed of the point subsets drawn")
     score.add_argument("--source", help="only samples of this source (procedural, partnet, recording)")
     score.set_defaults(run=_evaluate)

@@ -37,7 +37,9 @@ def main() -> None:
         predictor, points = load_predictor(source, params["points"])
         metrics[name] = {}
         for test_set in sets:
-            evaluated = evaluate(predictor, test_set, points, draws=params["draws"])
+            evaluated = evaluate(
+                predictor, test_set, points, draws=int(params["draws"]), mirror=bool(params["mirror"])
+            )
             results[test_set.name][name] = evaluated
             metrics[name][test_set.name] = summarize(e.comparison for e in evaluated)
             overall = metrics[name][test_set.name]["overall"]  # type: ignore[index]

@@ -72,6 +72,7 @@ def main() -> None:
             camera_poses=np.asarray(row["camera_pose"])[None],
             front_yaws=np.array([row["front_yaw"]]),
             draws=int(params["draws"]),
+            mirror=bool(params["mirror"]),
         )
         predicted[str(row["sample_id"])] = oksm[0]
     robot = params["robot"]

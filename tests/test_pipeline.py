@@ -23,10 +23,11 @@ def _commit(work: Path, message: str) -> None:
 
 
 def _metrics_diff_after_seed(work: Path, params: dict[str, Any], seed: int) -> dict[str, Any]:
-    """``dvc metrics diff`` against the last commit after ``dvc repro`` with ``train.seed``."""
+    """``dvc metrics diff`` against the last commit after ``dvc repro evaluate`` (the trainings
+    and what they feed, up to the metrics; not the planning) with ``train.seed``."""
     params["train"]["seed"] = seed
     (work / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
-    subprocess.run(["dvc", "repro"], cwd=work, capture_output=True, text=True, check=True)
+    subprocess.run(["dvc", "repro", "evaluate"], cwd=work, capture_output=True, text=True, check=True)
     diff = subprocess.run(
         ["dvc", "metrics", "diff", "--json"], cwd=work, capture_output=True, text=True, check=True
     ).stdout

@@ -90,11 +90,12 @@ def evaluate(
     keep_points: int = 1,
     draws: int = 1,
     seed: int = 0,
+    mirror: bool = False,
 ) -> list[Evaluated]:
     """Predict every sample of ``test_set`` with a model, or with ``"analytic"`` (the fit on
     the true segmentation), and compare each prediction with the truth (slot pairing); a model
-    sees ``draws`` point subsets of each sample, its predictions combined (``predict``), drawn
-    from a generator seeded with ``seed``."""
+    sees ``draws`` point subsets of each sample (each also mirrored with ``mirror``), its
+    predictions combined (``predict``), drawn from a generator seeded with ``seed``."""
     results: list[Evaluated] = []
     generator = torch.Generator().manual_seed(seed)
     for group in _groups(test_set):
@@ -118,6 +119,7 @@ def evaluate(
                     np.array(rows["camera_pose"]),
                     np.array(rows["front_yaw"]),
                     draws,
+                    mirror,
                 )
             for k, (p, t) in enumerate(zip(predicted, truths, strict=True)):
                 results.append(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 import torch
@@ -44,6 +45,29 @@ def to_oksms(
             )
         oksms.append(OKSM(object_ids[b], categories[b], sources[b], frames, tuple(joints)))
     return oksms
+
+
+#: The mirror image ``augment`` trains with: y to -y in the object frame (left to right).
+MIRROR = torch.tensor([1.0, -1.0, 1.0])
+
+
+def unmirror(prediction: Prediction) -> Prediction:
+    """A prediction made on mirrored points (``MIRROR``), turned back to the points as they are.
+
+    Axes and points on them are mirrored back. A reflection M maps a turn by θ about d to a
+    turn by -θ about M d, so the states of slots predicted revolute change sign (ScrewNet's
+    rotations too), and a Plücker moment p x l becomes -M m; prismatic states, the classes
+    and the onsets stay as they are."""
+    mirror = MIRROR.to(prediction.directions.device)
+    revolute = (prediction.type_logits.argmax(dim=-1) == 0).unsqueeze(-1)
+    return replace(
+        prediction,
+        directions=prediction.directions * mirror,
+        positions=prediction.positions * mirror,
+        states=torch.where(revolute, -prediction.states, prediction.states),
+        moments=None if prediction.moments is None else -prediction.moments * mirror,
+        rotations=None if prediction.rotations is None else -prediction.rotations,
+    )
 
 
 def combine_draws(predictions: Sequence[Prediction]) -> Prediction:
@@ -95,13 +119,17 @@ def predict(
     camera_poses: np.ndarray | None = None,
     front_yaws: np.ndarray | None = None,
     draws: int = 1,
+    mirror: bool = False,
 ) -> list[OKSM]:
     """OKSMs (camera frame) of point sequences ``points`` (B, T, N, 3), camera frame, metres:
     ``count`` points per frame drawn from ``generator`` (seed 0 when None), the model in eval
     mode; ``camera_poses`` (B, 4, 4) give gravity (world z up; None: the camera's -y is up),
     ``front_yaws`` (B,) the fronts stored with shard rows (None: estimated here). With
     ``draws`` > 1 the model sees that many point subsets of each frame and its predictions are
-    combined (``combine_draws``); the first subset is the one a single draw takes."""
+    combined (``combine_draws``); the first subset is the one a single draw takes. With
+    ``mirror`` the model also sees each subset mirrored left to right, as training does half
+    the time (``augment``), and those predictions, turned back (``unmirror``), join the rest:
+    twice the passes, and errors of one side that the other does not make average out."""
     if draws < 1:
         raise ValueError(f"draws must be at least 1, not {draws}")
     tensor = torch.from_numpy(np.ascontiguousarray(points, np.float32))
@@ -119,5 +147,8 @@ def predict(
     with torch.no_grad():
         for _ in range(draws):
             batch = take_points(full, count, generator)  # normalisation from every point, not the subset
-            predictions.append(model(batch.points.to(device)))
+            subset = batch.points.to(device)
+            predictions.append(model(subset))
+            if mirror:
+                predictions.append(unmirror(model(subset * MIRROR.to(device))))
     return to_oksms(combine_draws(predictions), full, object_ids, categories, sources)
