@@ -10,7 +10,9 @@ the first epoch as training reads it (that epoch decodes the shards into the par
 ``cache_mb``; its own rate is printed too); and inference
 milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone and with
 the input's preparation (object frame, front estimate, normalisation: ``make_batch``, the
-front estimated as for a raw recording since the row's stored ``front_yaw`` is left out).
+front estimated as for a raw recording since the row's stored ``front_yaw`` is left out), and
+as the evaluate stage scores a sample (``predict`` with the params' ``evaluate.draws`` and
+``evaluate.mirror``: that many views of the sample in one batch, and the OKSMs made from them).
 Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder used
 until 2026-12-18) against ``max`` (what it uses now), side by side on Pokenet's per-point
 features of one batch (README, the `benchmarks/train.py` list); and Pokenet's training rate
@@ -23,12 +25,14 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
 import torch
 
 from pipeline.models.augment import augment
 from pipeline.models.job import train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import ENCODER_WIDTHS, LEGACY_ENCODER_WIDTHS, build_model, with_motion
+from pipeline.models.predict import predict
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.models.train import TrainConfig, batches, iterate_batches
 from pipeline.params import load_params
@@ -108,13 +112,17 @@ def main() -> None:
         f"loader alone: {loading:.0f} samples/s after the first epoch (cache {config.cache_mb:.0f} MB), "
         f"{decoding:.0f} in it"
     )
-    header = ("model", "train samples/s", "loader/model", "infer ms/seq", "+ input")
-    print("{:<10} {:>16} {:>13} {:>13} {:>8}".format(*header))
+    scoring = load_params(args.params, "evaluate")
+    draws, mirror = int(scoring["draws"]), bool(scoring["mirror"])
+    views = draws * (2 if mirror else 1)
+    header = ("model", "train samples/s", "loader/model", "infer ms/seq", "+ input", f"{views} views")
+    print("{:<10} {:>16} {:>13} {:>13} {:>8} {:>9}".format(*header))
     # Raw and unprepared, without its stored front: every call estimates the front again.
     stream = ShardStream(
         args.data, "test", columns=[c for c in BATCH_COLUMNS if c != "front_yaw"], batch_size=1
     )
     row = next(iter(stream))
+    raw, pose = np.asarray(row["points"], np.float32), np.asarray(row["camera_pose"])
     worst_ratio, worst_ms = float("inf"), 0.0
     encoder = tuple(params.get("encoder", ENCODER_WIDTHS))
     for kind in ("pokenet", "gru", "screwnet"):
@@ -136,8 +144,13 @@ def main() -> None:
             for _ in range(runs):
                 model(take_points(make_batch(row), config.points, torch.Generator()).points)
         full_ms = (time.perf_counter() - start) / runs * 1000
+        start = time.perf_counter()
+        for _ in range(runs):
+            predict(model, raw, ["a"], ["?"], ["prediction"], config.points, None, pose, None, draws, mirror)
+        scored_ms = (time.perf_counter() - start) / runs * 1000
         worst_ratio, worst_ms = min(worst_ratio, loading / training), max(worst_ms, full_ms)
-        print(f"{kind:<10} {training:16.0f} {loading / training:13.1f} {ms:13.1f} {full_ms:8.1f}")
+        rates = f"{kind:<10} {training:16.0f} {loading / training:13.1f}"
+        print(f"{rates} {ms:13.1f} {full_ms:8.1f} {scored_ms:9.1f}")
     print(f"loader/model: worst {worst_ratio:.1f} (goal >= {LOADER_GOAL})")
     print(f"inference at batch 1 with its input: worst {worst_ms:.1f} ms (goal <= {INFERENCE_GOAL_MS})")
     cues = tuple(params["motion_cues"]["pokenet"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import fields as dataclass_fields
 from dataclasses import replace
 
 import numpy as np
@@ -129,7 +130,8 @@ def predict(
     combined (``combine_draws``); the first subset is the one a single draw takes. With
     ``mirror`` the model also sees each subset mirrored left to right, as training does half
     the time (``augment``), and those predictions, turned back (``unmirror``), join the rest:
-    twice the passes, and errors of one side that the other does not make average out."""
+    errors of one side that the other does not make average out. Every view goes through the
+    model in one batch."""
     if draws < 1:
         raise ValueError(f"draws must be at least 1, not {draws}")
     tensor = torch.from_numpy(np.ascontiguousarray(points, np.float32))
@@ -143,12 +145,20 @@ def predict(
     generator = generator or torch.Generator().manual_seed(0)
     device = next(model.parameters()).device
     model.eval()
-    predictions = []
-    with torch.no_grad():
-        for _ in range(draws):
-            batch = take_points(full, count, generator)  # normalisation from every point, not the subset
-            subset = batch.points.to(device)
-            predictions.append(model(subset))
-            if mirror:
-                predictions.append(unmirror(model(subset * MIRROR.to(device))))
+    views = []
+    for _ in range(draws):
+        subset = take_points(full, count, generator).points.to(device)  # normalised from every point
+        views += [subset, subset * MIRROR.to(device)] if mirror else [subset]
+    with torch.no_grad():  # every view in one pass: at batch 1, one pass of four costs little more than one
+        stacked = model(torch.cat(views))
+    size = len(full.points)
+    predictions = [_rows(stacked, k * size, (k + 1) * size) for k in range(len(views))]
+    if mirror:
+        predictions = [unmirror(p) if k % 2 else p for k, p in enumerate(predictions)]
     return to_oksms(combine_draws(predictions), full, object_ids, categories, sources)
+
+
+def _rows(prediction: Prediction, start: int, stop: int) -> Prediction:
+    """Samples ``start:stop`` of a prediction."""
+    values = {f.name: getattr(prediction, f.name) for f in dataclass_fields(prediction)}
+    return replace(prediction, **{name: v[start:stop] for name, v in values.items() if v is not None})
