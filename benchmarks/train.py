@@ -145,8 +145,9 @@ def main() -> None:
                 model(take_points(make_batch(row), config.points, torch.Generator()).points)
         full_ms = (time.perf_counter() - start) / runs * 1000
         start = time.perf_counter()
+        names = (["a"], ["?"], ["prediction"])  # object, category, source: not read by the model
         for _ in range(runs):
-            predict(model, raw, ["a"], ["?"], ["prediction"], config.points, None, pose, None, draws, mirror)
+            predict(model, raw, *names, config.points, None, pose, draws=draws, mirror=mirror)
         scored_ms = (time.perf_counter() - start) / runs * 1000
         worst_ratio, worst_ms = min(worst_ratio, loading / training), max(worst_ms, full_ms)
         rates = f"{kind:<10} {training:16.0f} {loading / training:13.1f}"

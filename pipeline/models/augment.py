@@ -15,6 +15,9 @@ import torch
 
 from pipeline.models.targets import Batch
 
+#: The mirror image: y to -y in the object frame (left to right); ``predict`` shows models it too.
+MIRROR = torch.tensor([1.0, -1.0, 1.0])
+
 
 @dataclass(frozen=True)
 class AugmentConfig:
@@ -43,7 +46,7 @@ def augment(batch: Batch, config: AugmentConfig, generator: torch.Generator) -> 
     rotation[:, 2, 2] = 1.0
     mirrored = torch.rand(B, generator=generator) < config.mirror
     side = torch.where(mirrored, -1.0, 1.0)
-    rotation[:, :, 1] *= side[:, None]  # rotation @ diag(1, side, 1): mirror first, then turn
+    rotation = rotation * torch.where(mirrored[:, None], MIRROR, 1.0)[:, None, :]  # mirror first, then turn
     turned = torch.einsum("bij,btnj->btni", rotation, points)
     turned = turned + torch.randn(turned.shape, generator=generator) * config.jitter
     if config.dropout > 0:

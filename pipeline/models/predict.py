@@ -10,6 +10,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from pipeline.models.augment import MIRROR
 from pipeline.models.networks import Prediction
 from pipeline.models.targets import TYPES, Batch, make_batch, take_points
 from pipeline.oksm import OKSM, Joint
@@ -46,10 +47,6 @@ def to_oksms(
             )
         oksms.append(OKSM(object_ids[b], categories[b], sources[b], frames, tuple(joints)))
     return oksms
-
-
-#: The mirror image ``augment`` trains with: y to -y in the object frame (left to right).
-MIRROR = torch.tensor([1.0, -1.0, 1.0])
 
 
 def unmirror(prediction: Prediction) -> Prediction:

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import torch
 
-from pipeline.models.augment import AugmentConfig, augment
+from pipeline.models.augment import MIRROR, AugmentConfig, augment
 from pipeline.models.networks import build_model
-from pipeline.models.predict import MIRROR, combine_draws, predict, unmirror
+from pipeline.models.predict import combine_draws, predict, unmirror
 from pipeline.models.targets import make_batch
 from tests.models.helpers import T, moving_rows, random_prediction
 
