@@ -115,24 +115,25 @@ stages:
     outs:
       - ${shard_real.output}
 
+  # Every model of train.models, train.workers at a time (one stage: dvc repro runs stages one
+  # after another, and on 2 cores three trainings side by side are the faster way).
   train_sim:
-    foreach: ${train.models}
-    do:
-      cmd: python stages/train_sim.py --model ${item}
-      deps:
-        - stages/train_sim.py
-        - pipeline/models
-        - pipeline/geometry/front.py
-        - pipeline/geometry/transforms.py
-        - pipeline/shards/torch_dataset.py
-        - ${train.data}
-      params:
-        - train
-        - render_sim.frames
-      outs:
-        - ${train.output}/${item}
-        - ${train.live}/${item}:
-            cache: false
+    cmd: python stages/train_sim.py
+    deps:
+      - stages/train_sim.py
+      - pipeline/models
+      - pipeline/workers.py
+      - pipeline/geometry/front.py
+      - pipeline/geometry/transforms.py
+      - pipeline/shards/torch_dataset.py
+      - ${train.data}
+    params:
+      - train
+      - render_sim.frames
+    outs:
+      - ${train.output}
+      - ${train.live}:
+          cache: false
 
   finetune:
     cmd: python stages/finetune.py

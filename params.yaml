@@ -135,6 +135,11 @@ train:
   cache_mb: 2000               # decoded shards kept in memory across epochs, per split (the default train
                                #   split is 42 MB): the same batches without a Parquet decode each epoch
   seed: 0                      # weights, shuffle and augmentations
+  workers: 3                   # models trained at once, each in its own process (1: one after another)
+  threads: 1                   # torch threads of each training (0: torch's default, one per core). Fixed,
+                               #   so that the weights are the same on any machine; on 2 cores three
+                               #   trainings of one thread side by side took 76 s against 120 s for the
+                               #   same three one after another on two threads (benchmarks/train_workers.py)
   loss:                        # λ of each term (the paper's six, plus the type term)
     direction: 1.0
     position: 2.0              # Pokenet at 2394 steps, before the direction shrink: sim_test 3.3° / 4.1 cm,

@@ -1,9 +1,17 @@
-"""A training job as the DVC stages run it: params to a TrainConfig, train, save model and card."""
+"""A training job as the DVC stages run it: params to a TrainConfig, train, save model and card.
+
+``run_jobs`` trains several models at once, each in its own process with a fixed number of
+torch threads: on 2 cores three single-threaded trainings side by side finish sooner than the
+same trainings one after another on both cores (``benchmarks/train_workers.py``), and a fixed
+thread count gives the same weights on any machine (the sums' order follows the threads).
+"""
 
 from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +22,7 @@ from pipeline.models.card import data_hashes, model_card, write_card
 from pipeline.models.losses import LossWeights
 from pipeline.models.networks import DIRECTION_SHRINK, ENCODER_WIDTHS, MOTION_CUES, build_model
 from pipeline.models.train import TrainConfig, device, load_checkpoint, save_checkpoint, train
+from pipeline.workers import spawn_map
 
 log = logging.getLogger(__name__)
 
@@ -37,9 +46,16 @@ def train_config(params: dict[str, Any], model: str) -> TrainConfig:
 
 
 def run(
-    params: dict[str, Any], kind: str, frames: int, init: str | None, output: Path, live_dir: Path
+    params: dict[str, Any],
+    kind: str,
+    frames: int,
+    init: str | None,
+    output: Path,
+    live_dir: Path,
+    position: int = 0,
 ) -> None:
-    """Train (from ``init``'s weights when given), save the checkpoint and its card."""
+    """Train (from ``init``'s weights when given), save the checkpoint and its card; the
+    progress bar goes on line ``position`` (one line per model trained at once)."""
     from dvclive.live import Live
     from scmrepo.exceptions import SCMError
 
@@ -56,7 +72,9 @@ def run(
     except SCMError as error:  # dvclive reads the git revision, which an empty repository lacks
         raise RuntimeError(f"dvclive cannot log to {live_dir}: {error}; make a first git commit") from error
     with live:
-        model, result = train(model, config, params["data"], params["data"], live, label=output.name)
+        model, result = train(
+            model, config, params["data"], params["data"], live, label=output.name, position=position
+        )
     result.update(
         seconds=time.perf_counter() - start,
         device=device(),
@@ -67,3 +85,42 @@ def run(
     save_checkpoint(model, kind, frames, output / "model.pt", card)
     write_card(output, card)
     log.info("%s: best val loss %.3f in %.0f s -> %s", kind, result["best_score"], result["seconds"], output)
+
+
+@dataclass(frozen=True)
+class TrainingJob:
+    """One model to train from scratch, as ``run_jobs`` hands it to a worker."""
+
+    params: dict[str, Any]
+    """The ``train`` params block."""
+    kind: str
+    """The model: pokenet, gru or screwnet."""
+    frames: int
+    """Frames per sequence (``render_sim.frames``)."""
+    output: Path
+    """Folder of the checkpoint and its card."""
+    live_dir: Path
+    """Folder of the dvclive curves."""
+    position: int
+    """Line of this job's progress bar."""
+
+
+def set_threads(threads: int) -> None:
+    """Torch's threads in this process (0 leaves torch's default, one per core), and logging
+    as the stages set it (a spawned worker starts without it)."""
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    if threads > 0:
+        torch.set_num_threads(threads)
+
+
+def _run_job(job: TrainingJob) -> str:
+    run(job.params, job.kind, job.frames, None, job.output, job.live_dir, job.position)
+    return job.kind
+
+
+def run_jobs(jobs: Sequence[TrainingJob], workers: int, threads: int) -> None:
+    """Train every job, ``workers`` at a time in spawned processes (in this one when
+    ``workers`` is 1), each with ``threads`` torch threads. The weights do not depend on
+    ``workers``: each job seeds itself and the thread count is fixed."""
+    for kind in spawn_map(_run_job, jobs, workers, set_threads, (threads,)):
+        log.info("%s: trained", kind)

@@ -130,11 +130,13 @@ def train(
     val_root: str | Path | None,
     live: Any | None = None,
     label: str = "train",
+    position: int = 0,
 ) -> tuple[nn.Module, dict[str, Any]]:
     """Train ``model`` on ``train_root``'s train split; returns the model that did best on the
     val split (on the training loss where there is no val split) and its history. Seeds the
     shuffle, augmentations and dropout; seed ``torch`` before building ``model`` for its
-    initial weights to repeat too (``job.run`` does)."""
+    initial weights to repeat too (``job.run`` does). The progress bar is labelled ``label``
+    and drawn on line ``position``."""
     torch.manual_seed(config.seed)
     torch.use_deterministic_algorithms(True, warn_only=True)
     model.to(device())
@@ -156,7 +158,7 @@ def train(
     generator = torch.Generator().manual_seed(config.seed)
     best: tuple[float, dict[str, Any]] = (math.inf, {})
     history: list[dict[str, float]] = []
-    progress = tqdm(total=steps, desc=label, unit="step", mininterval=2.0)
+    progress = tqdm(total=steps, desc=label, unit="step", mininterval=2.0, position=position)
     for epoch in range(config.epochs):
         model.train()
         train_stream.set_epoch(epoch)
