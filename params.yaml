@@ -107,10 +107,11 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 150                  # 2700 steps of 16, the same for every model (5.5-6.5 min per model on the
-                               #   2 cores of 2026-12-18 with the encoder below); with the wider encoder of
+  epochs: 150                  # 2700 steps of 16, the same for every model (the three side by side 854 s on
+                               #   the 2 cores of 2026-12-18 with the encoder below); with the wider encoder of
                                #   before, Pokenet sim_test 2.0° / 4.5 cm, against 2.29° / 5.00 cm at 133
-                               #   epochs (2394 steps, the default until 2026-12-18)
+                               #   epochs (2394 steps, the default until 2026-12-18); at 100 epochs (1800
+                               #   steps, 698 s) 2.9° / 5.4 cm, over the 5-cm goal
   batch_size: 16
   encoder: [64, 64, 128]       # widths of the per-point MLP's layers (the last is the frame feature's), every model:
                                #   a training step 93 against 161 ms at [64, 128, 256] (the default until 2026-12-18),
