@@ -6,8 +6,8 @@ Trains every model of the params' ``train.models`` for ``--epochs`` epochs (the 
 ``train`` block as it is) twice, into a temporary folder: one after another in this process
 with torch's default threads (one per core: how the stage trained until 2026-12-18), then with
 ``train.workers`` processes at once, ``train.threads`` torch threads each (how it trains now).
-Prints each way's wall time and their ratio, and whether the two ways' checkpoints are the
-same (they differ only by the thread count's float rounding). Needs the simulated shards
+Prints each way's wall time and their ratio, and each model's best val loss both ways (they
+differ only by the thread count's float rounding). Needs the simulated shards
 (`dvc repro render_sim`).
 """
 
@@ -20,16 +20,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from pipeline.models.job import TrainingJob, run_jobs
+from pipeline.models.job import run_jobs, training_jobs
 from pipeline.params import load_params
 
 
 def timed_jobs(params: dict[str, Any], frames: int, root: Path, workers: int, threads: int) -> float:
     """Seconds to train every model of ``params`` into ``root``, ``workers`` at a time."""
-    jobs = [
-        TrainingJob(params, str(kind), frames, root / "models" / kind, root / "live" / kind, position)
-        for position, kind in enumerate(params["models"])
-    ]
+    jobs = training_jobs(
+        params, [str(kind) for kind in params["models"]], frames, root / "models", root / "live"
+    )
     start = time.perf_counter()
     run_jobs(jobs, workers, threads)
     return time.perf_counter() - start

@@ -13,7 +13,7 @@ import argparse
 import logging
 from pathlib import Path
 
-from pipeline.models.job import TrainingJob, run_jobs
+from pipeline.models.job import run_jobs, training_jobs
 from pipeline.params import load_params
 
 KINDS = ("pokenet", "gru", "screwnet")
@@ -31,12 +31,7 @@ def main() -> None:
     unknown = sorted(set(kinds) - set(KINDS))
     if unknown:
         raise SystemExit(f"{args.params}: train.models names unknown models {unknown}; known: {list(KINDS)}")
-    jobs = [
-        TrainingJob(
-            params, kind, frames, Path(params["output"]) / kind, Path(params["live"]) / kind, position
-        )
-        for position, kind in enumerate(kinds)
-    ]
+    jobs = training_jobs(params, kinds, frames, Path(params["output"]), Path(params["live"]))
     run_jobs(jobs, int(params.get("workers", 1)), int(params.get("threads", 0)))
 
 

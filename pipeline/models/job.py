@@ -105,6 +105,17 @@ class TrainingJob:
     """Line of this job's progress bar."""
 
 
+def training_jobs(
+    params: dict[str, Any], kinds: Sequence[str], frames: int, output: Path, live: Path
+) -> list[TrainingJob]:
+    """One job per model of ``kinds``: checkpoints to ``output/<kind>``, curves to
+    ``live/<kind>``, a progress-bar line each."""
+    return [
+        TrainingJob(params, kind, frames, output / kind, live / kind, position)
+        for position, kind in enumerate(kinds)
+    ]
+
+
 def set_threads(threads: int) -> None:
     """Torch's threads in this process (0 leaves torch's default, one per core), and logging
     as the stages set it (a spawned worker starts without it)."""

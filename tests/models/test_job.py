@@ -6,7 +6,7 @@ from pathlib import Path
 
 import torch
 
-from pipeline.models.job import TrainingJob, run_jobs
+from pipeline.models.job import run_jobs, training_jobs
 from pipeline.models.train import load_checkpoint
 from pipeline.params import load_params
 from pipeline.shards import DatasetWriter, Provenance
@@ -24,10 +24,7 @@ def _shards(root: Path) -> Path:
 
 def _train(params: dict[str, object], root: Path, workers: int) -> dict[str, dict[str, torch.Tensor]]:
     kinds = ("pokenet", "gru")
-    jobs = [
-        TrainingJob(params, kind, 12, root / "models" / kind, root / "live" / kind, position)
-        for position, kind in enumerate(kinds)
-    ]
+    jobs = training_jobs(params, kinds, 12, root / "models", root / "live")
     run_jobs(jobs, workers, threads=1)
     return {kind: load_checkpoint(root / "models" / kind / "model.pt")[0].state_dict() for kind in kinds}
 
