@@ -174,7 +174,9 @@ def train(
             schedule.step()
             running, seen = running + float(loss.detach()), seen + 1
             progress.update(1)
-            progress.set_postfix(epoch=epoch, loss=f"{running / seen:.3f}")
+            # refresh=False: drawn at the bar's own pace (mininterval), not on every step, which
+            # wrote a line a step to the stage log (0.8 MB for the three default trainings)
+            progress.set_postfix(epoch=epoch, loss=f"{running / seen:.3f}", refresh=False)
         record = {"epoch": float(epoch), "train_loss": running / max(seen, 1)}
         if val_stream is not None:
             scores = evaluate_loss(model, val_stream, config.loss, config.points)
