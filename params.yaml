@@ -129,7 +129,8 @@ train:
                                #   pulled smoothly to zero (networks.shrink_small_components), so that axes along the
                                #   object frame come out exact; 0 turns it off. 300 fresh objects, Pokenet axis 1, two
                                #   seeds: 1.6° / 4.6-4.7 cm (0.05: 2.6°; 0: 3.3° / 4.4 cm), fridges 0.2° against 1.5°
-  learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay
+  learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay (Pokenet at 0.002:
+                               #   sim_test 3.2° against 1.2°; at 0.003 it did not train)
   weight_decay: 0.0001
   warmup_share: 0.05           # share of the steps spent warming up
   clip_norm: 1.0               # gradient clipping (global norm)
@@ -219,6 +220,7 @@ plan:
   success_share: 0.9           # share of the target opening that counts as opened
   max_deviation: 0.03          # m, largest planned-vs-handle deviation of a success
   pictures_per_joint: 6        # frames of one predicted execution per category
+  shader: minimal              # SAPIEN camera shader of those pictures: minimal or default (PBR)
   workers: 2                   # objects executed side by side, one process each (the outcomes do not depend on it)
   metrics: metrics/plan.json
   report: reports/plan.md

@@ -85,7 +85,9 @@ def main() -> None:
             target_m=params["target_m"],
         ),
         execution=ExecutionConfig(
-            success_share=float(params["success_share"]), max_deviation=float(params["max_deviation"])
+            success_share=float(params["success_share"]),
+            max_deviation=float(params["max_deviation"]),
+            shader=str(params.get("shader", ExecutionConfig.shader)),
         ),
         pictures=int(params["pictures_per_joint"]),
     )

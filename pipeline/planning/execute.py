@@ -15,6 +15,7 @@ plan leaves the path the true mechanism allows (geometry alone).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -29,6 +30,7 @@ from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, plan
 from pipeline.planning.robot import IKSolver, RobotConfig, base_pose, load_robot
 from pipeline.sim.objects import SimObject
+from pipeline.sim.render.sapien_camera import add_camera
 
 Array = NDArray[np.float64]
 
@@ -59,6 +61,8 @@ class ExecutionConfig:
     """Largest arm joint change (rad) between waypoints; a bigger one is made by a regrasp."""
     rolls_deg: tuple[float, ...] = (0.0, 90.0, 180.0, 270.0, 45.0, 135.0, 225.0, 315.0)
     """Turns of the gripper about its approach axis tried at each grasp."""
+    shader: str = "minimal"
+    """SAPIEN camera shader of the pictures, ``minimal`` or ``default`` (PBR); pictures only."""
 
 
 def _sapien_pose(matrix: Array) -> Any:
@@ -71,9 +75,17 @@ def _matrix(pose: Any) -> Array:
     return np.asarray(pose.to_transformation_matrix(), np.float64)
 
 
-def _rolled(pose: Array, roll_deg: float) -> Array:
+@functools.cache
+def _roll(roll_deg: float) -> Array:
+    """The turn by ``roll_deg`` about the gripper's approach axis (built once a roll: the
+    placement search turns about a hundred thousand poses an object)."""
     turn = make_transform(Rotation.from_euler("z", roll_deg, degrees=True), np.zeros(3))
-    return np.asarray(pose, np.float64) @ turn
+    turn.flags.writeable = False
+    return turn
+
+
+def _rolled(pose: Array, roll_deg: float) -> Array:
+    return np.asarray(pose, np.float64) @ _roll(roll_deg)
 
 
 class Execution:
@@ -120,7 +132,9 @@ class Execution:
         self.camera = None
         if camera is not None:
             self._paint()
-            self.camera = self.scene.add_camera("view", camera[0], camera[1], math.radians(55), 0.05, 20.0)
+            self.camera = add_camera(
+                self.scene, "view", camera[0], camera[1], math.radians(55), 0.05, 20.0, config.shader
+            )
         self.ik = IKSolver(self.robot, robot)
 
     def _paint(self) -> None:
@@ -148,18 +162,29 @@ class Execution:
         """Current value of the object's joint ``name``."""
         return float(self.object.get_qpos()[self.active.index(name)])
 
-    def _path_score(self, path: JointPath, seeds: list[Array]) -> tuple[int, float, Array]:
+    def _path_score(
+        self, path: JointPath, seeds: list[Array], limit: int | None = None
+    ) -> tuple[int, float, Array]:
         """(IK failures on every tenth waypoint, roll, grasp seed) of the best roll and arm
-        branch for ``path`` from the current base; 100 failures stand for an unreachable grasp."""
+        branch for ``path`` from the current base; 100 failures stand for an unreachable grasp.
+
+        A roll stops being counted once it has missed as many as the best so far, or ``limit``:
+        it cannot win then, so the best is the same as with every roll counted out, in under a
+        third of the IK solves (34 against 123 thousand for one object of each category). A
+        score of ``limit`` or more says only that it is at least that."""
         sampled = [*path.poses[:: max(1, len(path.poses) // 10)], path.poses[-1]]
         best: tuple[int, float, Array] | None = None
         for seed in seeds:
             for roll in self.config.rolls_deg:
                 poses = np.array([_rolled(p, roll) for p in sampled])
-                solutions, missed = self.ik.solve_path(poses, seed, restart=False)
-                score = missed + (100 if solutions[0] is None else 0)
+                bound = best[0] if best is not None else limit
+                grasp = self.ik.solve(poses[0], seed)
+                score = 0 if grasp is not None else 101  # unreachable grasp: 100, and a miss
+                if bound is None or score < bound:
+                    give_up = None if bound is None else bound - score
+                    score += self.ik.solve_path(poses[1:], seed if grasp is None else grasp, give_up)[1]
                 if best is None or score < best[0]:
-                    best = (score, roll, seed if solutions[0] is None else solutions[0])
+                    best = (score, roll, seed if grasp is None else grasp)
                 if score == 0:
                     return best
         assert best is not None
@@ -180,9 +205,14 @@ class Execution:
         ]
         for standoff, height, lateral in candidates:
             self.ik.world_from_base = base_pose(sweep, self.obj.front, standoff, height, lateral)
-            scores = [self._path_score(path, seeds[:1]) for path in paths]
+            scores: list[tuple[int, float, Array]] = []
+            for path in paths:  # a stand stops being scored once it misses as many as the best
+                limit = None if best is None else best[0] - sum(score for score, _, _ in scores)
+                if limit is not None and limit <= 0:
+                    break
+                scores.append(self._path_score(path, seeds[:1], limit))
             failures = sum(score for score, _, _ in scores)
-            if best is None or failures < best[0]:
+            if len(scores) == len(paths) and (best is None or failures < best[0]):
                 best = (failures, self.ik.world_from_base, [(roll, q) for _, roll, q in scores])
             if failures == 0:
                 break

@@ -62,13 +62,16 @@ class IKSolver:
         self.link_index = names.index(self.config.end_effector)
         joints = self.robot.get_active_joints()
         self.arm_mask = np.array([0 if j.type == "prismatic" else 1 for j in joints], np.int32)
+        self._inverted: tuple[Array, Array] | None = None  # (world_from_base, its inverse)
 
     def solve(self, world_pose: Array, seed: Array) -> Array | None:
         """Joint values putting the end effector at ``world_pose`` (4x4), or None where the IK
         does not converge within the tolerance."""
         import sapien
 
-        base_pose = invert(self.world_from_base) @ world_pose
+        if self._inverted is None or self._inverted[0] is not self.world_from_base:  # a new stand
+            self._inverted = (self.world_from_base, invert(self.world_from_base))
+        base_pose = self._inverted[1] @ world_pose
         target = sapien.Pose(base_pose.astype(np.float32))
         q, _, error = self.model.compute_inverse_kinematics(
             self.link_index,
@@ -104,13 +107,18 @@ class IKSolver:
         found = [s for s in (self.solve(world_pose, seed) for seed in seeds) if s is not None]
         return min(found, key=lambda s: float(np.abs(s - previous).max())) if found else None
 
-    def solve_path(self, poses: Array, seed: Array, restart: bool = True) -> tuple[list[Array | None], int]:
-        """IK of every pose in turn, each seeded by the last solution (with restarts where it
-        fails, when ``restart``); and the failure count."""
+    def solve_path(
+        self, poses: Array, seed: Array, give_up: int | None = None
+    ) -> tuple[list[Array | None], int]:
+        """IK of every pose in turn, each seeded by the last solution (no restarts: a path
+        stays on one arm branch), and the failure count; with ``give_up``, it stops once that
+        many poses have failed, the rest left unsolved."""
         solutions: list[Array | None] = []
         failures, current = 0, np.asarray(seed, np.float64)
         for pose in poses:
-            q = self.solve_near(pose, current) if restart else self.solve(pose, current)
+            if give_up is not None and failures >= give_up:
+                break
+            q = self.solve(pose, current)
             if q is None:
                 failures += 1
             else:

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from pipeline.geometry import make_transform
 from pipeline.oksm import OKSM, Joint
-from pipeline.planning.execute import ExecutionConfig, execute
-from pipeline.planning.paths import PathConfig
-from pipeline.planning.robot import RobotConfig
+from pipeline.planning.execute import Execution, ExecutionConfig, execute
+from pipeline.planning.paths import JointPath, PathConfig, plan
+from pipeline.planning.robot import RobotConfig, base_pose
 from pipeline.sim import demonstration, procedural
 from pipeline.sim.labels import camera_oksm
 from pipeline.sim.procedural import CATEGORIES
@@ -74,3 +75,45 @@ def test_a_wrong_axis_fails_and_costs_force(robot: RobotConfig, tmp_path: Path) 
     assert right.success and not bad.success
     assert bad.joints[0].path_error > 0.05
     assert bad.joints[0].force > 5 * right.joints[0].force
+
+
+def _exhaustive_score(execution: Execution, path: JointPath, seeds: list[np.ndarray]) -> tuple[int, float]:
+    """(score, roll) of the best roll and branch with every waypoint of every roll solved."""
+    sampled = [*path.poses[:: max(1, len(path.poses) // 10)], path.poses[-1]]
+    best: tuple[int, float] | None = None
+    for seed in seeds:
+        for roll in execution.config.rolls_deg:
+            turn = make_transform(Rotation.from_euler("z", roll, degrees=True), np.zeros(3))
+            solutions, missed = execution.ik.solve_path(np.array([p @ turn for p in sampled]), seed)
+            score = missed + (100 if solutions[0] is None else 0)
+            if best is None or score < best[0]:
+                best = (score, roll)
+            if score == 0:
+                return best
+    assert best is not None
+    return best
+
+
+def test_the_placement_search_stops_counting_losers_and_finds_the_same_best(
+    robot: RobotConfig, tmp_path: Path
+) -> None:
+    """A roll that has missed as many waypoints as the best so far stops being solved: on
+    stands near and far, every path scores what solving every roll out gives, and a stand
+    given a limit reports a score at or over it where the best is no better."""
+    obj, truth = _truth("fridge", 1, tmp_path)
+    execution = Execution(obj, robot, ExecutionConfig())
+    paths = plan(truth, [j.contact_pose for j in truth.joints], PathConfig())
+    seeds = execution.ik.seeds()[:3]
+    sweep = np.concatenate([path.positions for path in paths])
+    scores = []
+    for standoff, height in [(0.55, 0.0), (1.0, 0.5), (1.3, -0.5)]:
+        execution.ik.world_from_base = base_pose(sweep, obj.front, standoff, height, 0.0)
+        for path in paths:
+            expected = _exhaustive_score(execution, path, seeds)
+            score, roll, _ = execution._path_score(path, seeds)
+            assert (score, roll) == expected, (standoff, height, path.index)
+            for limit in (1, expected[0], expected[0] + 1):
+                bounded = execution._path_score(path, seeds, limit)[0]
+                assert bounded == expected[0] if expected[0] < limit else bounded >= limit
+            scores.append(score)
+    assert min(scores) == 0 and max(scores) > 0  # reachable stands and losing rolls were both met
