@@ -163,21 +163,21 @@ class Execution:
         return float(self.object.get_qpos()[self.active.index(name)])
 
     def _path_score(
-        self, path: JointPath, seeds: list[Array], limit: int | None = None
+        self, path: JointPath, seeds: list[Array], limit: int | None = None, prune: bool = True
     ) -> tuple[int, float, Array]:
         """(IK failures on every tenth waypoint, roll, grasp seed) of the best roll and arm
         branch for ``path`` from the current base; 100 failures stand for an unreachable grasp.
 
         A roll stops being counted once it has missed as many as the best so far, or ``limit``:
         it cannot win then, so the best is the same as with every roll counted out, in under a
-        third of the IK solves (34 against 123 thousand for one object of each category). A
-        score of ``limit`` or more says only that it is at least that."""
+        third of the IK solves (``benchmarks/plan.py``). A score of ``limit`` or more says only
+        that it is at least that. ``prune=False`` counts every roll out (the reference)."""
         sampled = [*path.poses[:: max(1, len(path.poses) // 10)], path.poses[-1]]
         best: tuple[int, float, Array] | None = None
         for seed in seeds:
             for roll in self.config.rolls_deg:
                 poses = np.array([_rolled(p, roll) for p in sampled])
-                bound = best[0] if best is not None else limit
+                bound = (best[0] if best is not None else limit) if prune else None
                 grasp = self.ik.solve(poses[0], seed)
                 score = 0 if grasp is not None else 101  # unreachable grasp: 100, and a miss
                 if bound is None or score < bound:
@@ -190,10 +190,11 @@ class Execution:
         assert best is not None
         return best
 
-    def place(self, paths: list[JointPath]) -> tuple[int, list[tuple[float, Array]]]:
+    def place(self, paths: list[JointPath], prune: bool = True) -> tuple[int, list[tuple[float, Array]]]:
         """Stand the base where IK reaches the most waypoints; returns the sampled waypoints
         missed there (100 per unreachable grasp), and per path the gripper roll (deg) and the
-        arm configuration at the grasp that follow it best (the arm's branch)."""
+        arm configuration at the grasp that follow it best (the arm's branch). ``prune``: see
+        ``_path_score``; the choice is the same either way."""
         sweep = np.concatenate([path.positions for path in paths])  # whole sweeps, not just grasps
         seeds = self.ik.seeds()
         best: tuple[int, Array, list[tuple[float, Array]]] | None = None
@@ -207,10 +208,10 @@ class Execution:
             self.ik.world_from_base = base_pose(sweep, self.obj.front, standoff, height, lateral)
             scores: list[tuple[int, float, Array]] = []
             for path in paths:  # a stand stops being scored once it misses as many as the best
-                limit = None if best is None else best[0] - sum(score for score, _, _ in scores)
+                limit = None if best is None or not prune else best[0] - sum(s for s, _, _ in scores)
                 if limit is not None and limit <= 0:
                     break
-                scores.append(self._path_score(path, seeds[:1], limit))
+                scores.append(self._path_score(path, seeds[:1], limit, prune))
             failures = sum(score for score, _, _ in scores)
             if len(scores) == len(paths) and (best is None or failures < best[0]):
                 best = (failures, self.ik.world_from_base, [(roll, q) for _, roll, q in scores])
@@ -219,7 +220,7 @@ class Execution:
         assert best is not None
         if best[0]:  # no placement is clean from the home branch: try other branches there
             self.ik.world_from_base = best[1]
-            scores = [self._path_score(path, seeds) for path in paths]
+            scores = [self._path_score(path, seeds, prune=prune) for path in paths]
             best = (sum(score for score, _, _ in scores), best[1], [(roll, q) for _, roll, q in scores])
         self.ik.world_from_base = best[1]
         self.robot.set_root_pose(_sapien_pose(best[1]))

@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from pipeline.geometry import make_transform
 from pipeline.oksm import OKSM, Joint
 from pipeline.planning.execute import Execution, ExecutionConfig, execute
-from pipeline.planning.paths import JointPath, PathConfig, plan
+from pipeline.planning.paths import PathConfig, plan
 from pipeline.planning.robot import RobotConfig, base_pose
 from pipeline.sim import demonstration, procedural
 from pipeline.sim.labels import camera_oksm
@@ -77,29 +76,13 @@ def test_a_wrong_axis_fails_and_costs_force(robot: RobotConfig, tmp_path: Path) 
     assert bad.joints[0].force > 5 * right.joints[0].force
 
 
-def _exhaustive_score(execution: Execution, path: JointPath, seeds: list[np.ndarray]) -> tuple[int, float]:
-    """(score, roll) of the best roll and branch with every waypoint of every roll solved."""
-    sampled = [*path.poses[:: max(1, len(path.poses) // 10)], path.poses[-1]]
-    best: tuple[int, float] | None = None
-    for seed in seeds:
-        for roll in execution.config.rolls_deg:
-            turn = make_transform(Rotation.from_euler("z", roll, degrees=True), np.zeros(3))
-            solutions, missed = execution.ik.solve_path(np.array([p @ turn for p in sampled]), seed)
-            score = missed + (100 if solutions[0] is None else 0)
-            if best is None or score < best[0]:
-                best = (score, roll)
-            if score == 0:
-                return best
-    assert best is not None
-    return best
-
-
 def test_the_placement_search_stops_counting_losers_and_finds_the_same_best(
     robot: RobotConfig, tmp_path: Path
 ) -> None:
     """A roll that has missed as many waypoints as the best so far stops being solved: on
-    stands near and far, every path scores what solving every roll out gives, and a stand
-    given a limit reports a score at or over it where the best is no better."""
+    stands near and far, every path scores what solving every roll out gives, a path given a
+    limit reports a score at or over it where the best is no better, and the whole search
+    stands the base where the full one does, with the same rolls and arm branches."""
     obj, truth = _truth("fridge", 1, tmp_path)
     execution = Execution(obj, robot, ExecutionConfig())
     paths = plan(truth, [j.contact_pose for j in truth.joints], PathConfig())
@@ -109,11 +92,17 @@ def test_the_placement_search_stops_counting_losers_and_finds_the_same_best(
     for standoff, height in [(0.55, 0.0), (1.0, 0.5), (1.3, -0.5)]:
         execution.ik.world_from_base = base_pose(sweep, obj.front, standoff, height, 0.0)
         for path in paths:
-            expected = _exhaustive_score(execution, path, seeds)
-            score, roll, _ = execution._path_score(path, seeds)
-            assert (score, roll) == expected, (standoff, height, path.index)
-            for limit in (1, expected[0], expected[0] + 1):
+            score, roll, branch = execution._path_score(path, seeds)
+            full = execution._path_score(path, seeds, prune=False)
+            assert (score, roll) == full[:2] and np.array_equal(branch, full[2]), (standoff, height)
+            for limit in (1, score, score + 1):
                 bounded = execution._path_score(path, seeds, limit)[0]
-                assert bounded == expected[0] if expected[0] < limit else bounded >= limit
+                assert bounded == score if score < limit else bounded >= limit
             scores.append(score)
     assert min(scores) == 0 and max(scores) > 0  # reachable stands and losing rolls were both met
+    pruned = execution.place(paths)
+    stand = execution.ik.world_from_base
+    full_search = execution.place(paths, prune=False)
+    assert np.array_equal(stand, execution.ik.world_from_base) and pruned[0] == full_search[0]
+    for (roll, branch), (full_roll, full_branch) in zip(pruned[1], full_search[1], strict=True):
+        assert roll == full_roll and np.array_equal(branch, full_branch)
