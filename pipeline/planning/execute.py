@@ -15,20 +15,19 @@ plan leaves the path the true mechanism allows (geometry alone).
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
 
-from pipeline.geometry import invert, make_transform
+from pipeline.geometry import invert
 from pipeline.oksm import OKSM
 from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, plan
-from pipeline.planning.robot import IKSolver, RobotConfig, base_pose, load_robot
+from pipeline.planning.placement import rolled, search_stand
+from pipeline.planning.robot import IKSolver, RobotConfig, load_robot
 from pipeline.sim.objects import SimObject
 from pipeline.sim.render.sapien_camera import add_camera
 
@@ -73,19 +72,6 @@ def _sapien_pose(matrix: Array) -> Any:
 
 def _matrix(pose: Any) -> Array:
     return np.asarray(pose.to_transformation_matrix(), np.float64)
-
-
-@functools.cache
-def _roll(roll_deg: float) -> Array:
-    """The turn by ``roll_deg`` about the gripper's approach axis (built once a roll: the
-    placement search turns about a hundred thousand poses an object)."""
-    turn = make_transform(Rotation.from_euler("z", roll_deg, degrees=True), np.zeros(3))
-    turn.flags.writeable = False
-    return turn
-
-
-def _rolled(pose: Array, roll_deg: float) -> Array:
-    return np.asarray(pose, np.float64) @ _roll(roll_deg)
 
 
 class Execution:
@@ -162,69 +148,16 @@ class Execution:
         """Current value of the object's joint ``name``."""
         return float(self.object.get_qpos()[self.active.index(name)])
 
-    def _path_score(
-        self, path: JointPath, seeds: list[Array], limit: int | None = None, prune: bool = True
-    ) -> tuple[int, float, Array]:
-        """(IK failures on every tenth waypoint, roll, grasp seed) of the best roll and arm
-        branch for ``path`` from the current base; 100 failures stand for an unreachable grasp.
-
-        A roll stops being counted once it has missed as many as the best so far, or ``limit``:
-        it cannot win then, so the best is the same as with every roll counted out, in under a
-        third of the IK solves (``benchmarks/plan.py``). A score of ``limit`` or more says only
-        that it is at least that. ``prune=False`` counts every roll out (the reference)."""
-        sampled = [*path.poses[:: max(1, len(path.poses) // 10)], path.poses[-1]]
-        best: tuple[int, float, Array] | None = None
-        for seed in seeds:
-            for roll in self.config.rolls_deg:
-                poses = np.array([_rolled(p, roll) for p in sampled])
-                bound = (best[0] if best is not None else limit) if prune else None
-                grasp = self.ik.solve(poses[0], seed)
-                score = 0 if grasp is not None else 101  # unreachable grasp: 100, and a miss
-                if bound is None or score < bound:
-                    give_up = None if bound is None else bound - score
-                    score += self.ik.solve_path(poses[1:], seed if grasp is None else grasp, give_up)[1]
-                if best is None or score < best[0]:
-                    best = (score, roll, seed if grasp is None else grasp)
-                if score == 0:
-                    return best
-        assert best is not None
-        return best
-
     def place(self, paths: list[JointPath], prune: bool = True) -> tuple[int, list[tuple[float, Array]]]:
-        """Stand the base where IK reaches the most waypoints; returns the sampled waypoints
-        missed there (100 per unreachable grasp), and per path the gripper roll (deg) and the
-        arm configuration at the grasp that follow it best (the arm's branch). ``prune``: see
-        ``_path_score``; the choice is the same either way."""
-        sweep = np.concatenate([path.positions for path in paths])  # whole sweeps, not just grasps
-        seeds = self.ik.seeds()
-        best: tuple[int, Array, list[tuple[float, Array]]] | None = None
-        candidates = [
-            (standoff, height, lateral)
-            for standoff in self.robot_config.standoffs
-            for height in self.robot_config.heights
-            for lateral in self.robot_config.lateral
-        ]
-        for standoff, height, lateral in candidates:
-            self.ik.world_from_base = base_pose(sweep, self.obj.front, standoff, height, lateral)
-            scores: list[tuple[int, float, Array]] = []
-            for path in paths:  # a stand stops being scored once it misses as many as the best
-                limit = None if best is None or not prune else best[0] - sum(s for s, _, _ in scores)
-                if limit is not None and limit <= 0:
-                    break
-                scores.append(self._path_score(path, seeds[:1], limit, prune))
-            failures = sum(score for score, _, _ in scores)
-            if len(scores) == len(paths) and (best is None or failures < best[0]):
-                best = (failures, self.ik.world_from_base, [(roll, q) for _, roll, q in scores])
-            if failures == 0:
-                break
-        assert best is not None
-        if best[0]:  # no placement is clean from the home branch: try other branches there
-            self.ik.world_from_base = best[1]
-            scores = [self._path_score(path, seeds, prune=prune) for path in paths]
-            best = (sum(score for score, _, _ in scores), best[1], [(roll, q) for _, roll, q in scores])
-        self.ik.world_from_base = best[1]
-        self.robot.set_root_pose(_sapien_pose(best[1]))
-        return best[0], best[2]
+        """Stand the base where IK reaches the most waypoints (``placement.search_stand``);
+        returns the sampled waypoints missed there (100 per unreachable grasp), and per path
+        the gripper roll (deg) and the arm configuration at the grasp that follow it best."""
+        missed, world_from_base, grips = search_stand(
+            self.ik, paths, self.obj.front, self.robot_config, self.config.rolls_deg, prune
+        )
+        self.ik.world_from_base = world_from_base
+        self.robot.set_root_pose(_sapien_pose(world_from_base))
+        return missed, grips
 
     def _grasp(self, handle: Any, anchor: Array | None = None) -> tuple[Any, Array]:
         """Tie the gripper's tip to ``anchor`` (handle frame; None: where the tip is now) with
@@ -259,7 +192,7 @@ class Execution:
         )
         pictures: list[NDArray[np.uint8]] = []
         roll, seed = grip
-        poses = np.array([_rolled(p, roll) for p in path.poses])
+        poses = np.array([rolled(p, roll) for p in path.poses])
         q = self.ik.solve(poses[0], seed)
         if q is None:
             outcome.reason = "unreachable: no IK solution at the grasp"

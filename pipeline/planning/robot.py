@@ -62,16 +62,13 @@ class IKSolver:
         self.link_index = names.index(self.config.end_effector)
         joints = self.robot.get_active_joints()
         self.arm_mask = np.array([0 if j.type == "prismatic" else 1 for j in joints], np.int32)
-        self._inverted: tuple[Array, Array] | None = None  # (world_from_base, its inverse)
 
     def solve(self, world_pose: Array, seed: Array) -> Array | None:
         """Joint values putting the end effector at ``world_pose`` (4x4), or None where the IK
         does not converge within the tolerance."""
         import sapien
 
-        if self._inverted is None or self._inverted[0] is not self.world_from_base:  # a new stand
-            self._inverted = (self.world_from_base, invert(self.world_from_base))
-        base_pose = self._inverted[1] @ world_pose
+        base_pose = invert(self.world_from_base) @ world_pose
         target = sapien.Pose(base_pose.astype(np.float32))
         q, _, error = self.model.compute_inverse_kinematics(
             self.link_index,

@@ -11,6 +11,7 @@ from scipy.spatial.transform import Rotation
 from pipeline.oksm import OKSM, Joint
 from pipeline.planning.execute import Execution, ExecutionConfig, execute
 from pipeline.planning.paths import PathConfig, plan
+from pipeline.planning.placement import path_score
 from pipeline.planning.robot import RobotConfig, base_pose
 from pipeline.sim import demonstration, procedural
 from pipeline.sim.labels import camera_oksm
@@ -86,17 +87,17 @@ def test_the_placement_search_stops_counting_losers_and_finds_the_same_best(
     obj, truth = _truth("fridge", 1, tmp_path)
     execution = Execution(obj, robot, ExecutionConfig())
     paths = plan(truth, [j.contact_pose for j in truth.joints], PathConfig())
-    seeds = execution.ik.seeds()[:3]
+    seeds, rolls = execution.ik.seeds()[:3], execution.config.rolls_deg
     sweep = np.concatenate([path.positions for path in paths])
     scores = []
     for standoff, height in [(0.55, 0.0), (1.0, 0.5), (1.3, -0.5)]:
         execution.ik.world_from_base = base_pose(sweep, obj.front, standoff, height, 0.0)
         for path in paths:
-            score, roll, branch = execution._path_score(path, seeds)
-            full = execution._path_score(path, seeds, prune=False)
+            score, roll, branch = path_score(execution.ik, path, seeds, rolls)
+            full = path_score(execution.ik, path, seeds, rolls, prune=False)
             assert (score, roll) == full[:2] and np.array_equal(branch, full[2]), (standoff, height)
             for limit in (1, score, score + 1):
-                bounded = execution._path_score(path, seeds, limit)[0]
+                bounded = path_score(execution.ik, path, seeds, rolls, limit)[0]
                 assert bounded == score if score < limit else bounded >= limit
             scores.append(score)
     assert min(scores) == 0 and max(scores) > 0  # reachable stands and losing rolls were both met
