@@ -125,10 +125,14 @@ train:
                                #   first and before 5.0° / 6.6 cm, order 0.88)
     gru: [first]               # the ablation keeps Pokenet's inputs
     screwnet: [first]          # 5.7° on sim_test against 14.6° with both (drawers 8° against 68°), side by side
-  direction_shrink: 0.1        # Pokenet and the GRU: direction components under about this share of the length
+  direction_shrink: 0.2        # Pokenet and the GRU: direction components under about this share of the length
                                #   pulled smoothly to zero (networks.shrink_small_components), so that axes along the
-                               #   object frame come out exact; 0 turns it off. 300 fresh objects, Pokenet axis 1, two
-                               #   seeds: 1.6° / 4.6-4.7 cm (0.05: 2.6°; 0: 3.3° / 4.4 cm), fridges 0.2° against 1.5°
+                               #   object frame come out exact; 0 turns it off. Pokenet axis 1, sim_test and 300 fresh
+                               #   objects (2026-12-20): 0.2 1.21° / 4.15 cm and 1.20° / 4.39 cm, 0.1 1.16° / 4.80 and
+                               #   1.99° / 5.17 (README, Models); before the 2026-12-18 encoder 0.05 2.6°, 0 3.3°
+  ema_decay: 0.995             # every model: the weights validated and kept are an exponential moving average of
+                               #   the trained ones (torch AveragedModel; half-life 138 steps, 8 epochs); 0: the raw
+                               #   weights. Pokenet with shrink 0.2: 1.19° / 4.07 cm and 1.18° / 4.30 cm (above: 0)
   learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay (Pokenet at 0.002:
                                #   sim_test 3.2° against 1.2°; at 0.003 it did not train)
   weight_decay: 0.0001
@@ -171,6 +175,7 @@ finetune:
   warmup_share: 0.05
   clip_norm: 1.0
   cache_mb: 2000               # as in train
+  ema_decay: 0.0               # the raw weights: 20 epochs of a few steps are too few to average over
   seed: 0
   loss: {direction: 1.0, position: 1.0, order: 1.0, dof: 1.0, state: 1.0, unit: 1.0, type: 1.0}
   augment: {jitter: 0.005, dropout: 0.1, rotate_deg: 5.0, mirror: 0.5}

@@ -42,6 +42,7 @@ def train_config(params: dict[str, Any], model: str) -> TrainConfig:
         loss=LossWeights(**{k: float(v) for k, v in params["loss"].items()}),
         augment=AugmentConfig(**{k: float(v) for k, v in params["augment"].items()}),
         cache_mb=float(params.get("cache_mb", 0.0)),
+        ema_decay=float(params.get("ema_decay", 0.0)),
     )
 
 

@@ -1,6 +1,6 @@
-"""Training: AdamW, a warm-up then cosine schedule, gradient clipping, seeded and deterministic
-on CPU, batches streamed from the shard store, curves through dvclive, the best model on the
-validation split kept."""
+"""Training: AdamW, a warm-up then cosine schedule, gradient clipping, an exponential moving
+average of the weights, seeded and deterministic on CPU, batches streamed from the shard store,
+curves through dvclive, the best model on the validation split kept."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import torch
 from torch import nn
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from tqdm import tqdm
 
 from pipeline.models.augment import AugmentConfig, augment
@@ -60,6 +61,9 @@ class TrainConfig:
     cache_mb: float = 0.0
     """Decoded shards kept in memory across epochs, MB per split (train, val): the same batches,
     without the Parquet decode that is most of the loading time of a small split."""
+    ema_decay: float = 0.0
+    """Decay of an exponential moving average of the weights (torch's ``AveragedModel``), the
+    weights that are validated and kept; 0 keeps the raw weights."""
 
 
 def device() -> torch.device:
@@ -155,6 +159,16 @@ def train(
             * (1 + math.cos(math.pi * min(1.0, max(0, step - warmup) / max(1, steps - warmup))))
         ),
     )
+    averaged = (
+        AveragedModel(
+            model,
+            multi_avg_fn=get_ema_multi_avg_fn(config.ema_decay),  # type: ignore[no-untyped-call]
+            use_buffers=True,
+        )
+        if config.ema_decay > 0
+        else None
+    )
+    kept = model if averaged is None else averaged.module
     generator = torch.Generator().manual_seed(config.seed)
     best: tuple[float, dict[str, Any]] = (math.inf, {})
     history: list[dict[str, float]] = []
@@ -172,6 +186,8 @@ def train(
             nn.utils.clip_grad_norm_(model.parameters(), config.clip_norm)
             optimiser.step()
             schedule.step()
+            if averaged is not None:
+                averaged.update_parameters(model)
             running, seen = running + float(loss.detach()), seen + 1
             progress.update(1)
             # refresh=False: drawn at the bar's own pace (mininterval), not on every step, which
@@ -179,7 +195,7 @@ def train(
             progress.set_postfix(epoch=epoch, loss=f"{running / seen:.3f}", refresh=False)
         record = {"epoch": float(epoch), "train_loss": running / max(seen, 1)}
         if val_stream is not None:
-            scores = evaluate_loss(model, val_stream, config.loss, config.points)
+            scores = evaluate_loss(kept, val_stream, config.loss, config.points)
             record.update(val_loss=scores["loss"], val_direction_deg=scores["direction_deg"])
         history.append(record)
         if live is not None:
@@ -189,7 +205,7 @@ def train(
             live.next_step()
         score = record.get("val_loss", record["train_loss"])
         if score < best[0]:
-            best = (score, copy.deepcopy(model.state_dict()))
+            best = (score, copy.deepcopy(kept.state_dict()))
     progress.close()
     model.load_state_dict(best[1])
     return model, {"history": history, "best_score": best[0], "config": asdict(config)}
