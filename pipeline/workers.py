@@ -1,18 +1,41 @@
 """Mapping a function over items in spawned worker processes, results in item order.
 
 Shared by the stages that render with SAPIEN (simulated samples, recorded sessions, planning
-trials): each item is seeded by itself alone, so the results do not depend on the worker count.
+trials) and the trainings: each item is seeded by itself alone, so the results do not depend on
+the worker count. A worker whose parent dies (a stage stopped by ``kill`` or a time limit) stops
+too, instead of training or rendering on unseen and then waiting for work forever.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, TypeVar
 
 Item = TypeVar("Item")
 Result = TypeVar("Result")
+
+#: Seconds between a worker's checks that its parent is alive.
+PARENT_CHECK_S = 1.0
+
+
+def _exit_with_parent(parent: int) -> None:
+    """In a worker: end the process as soon as it is no longer ``parent``'s child (the parent
+    died and the worker was handed to init or a subreaper)."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_CHECK_S)
+    os._exit(1)
+
+
+def _start_worker(parent: int, initializer: Callable[..., None] | None, initargs: tuple[Any, ...]) -> None:
+    """A worker's start: watch the parent, then the caller's ``initializer``."""
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+    if initializer is not None:
+        initializer(*initargs)
 
 
 def spawn_map(
@@ -23,7 +46,8 @@ def spawn_map(
     initargs: tuple[Any, ...] = (),
 ) -> Iterator[Result]:
     """``function`` of each item, in item order, by up to ``workers`` spawned processes (each
-    started with ``initializer(*initargs)``); in this process when one worker or item suffices."""
+    started with ``initializer(*initargs)``, and stopping when this process dies); in this
+    process when one worker or item suffices."""
     if workers <= 1 or len(items) <= 1:
         if initializer is not None:
             initializer(*initargs)
@@ -32,6 +56,9 @@ def spawn_map(
     # spawn, not fork: a Vulkan context does not survive a fork.
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(
-        min(workers, len(items)), mp_context=context, initializer=initializer, initargs=initargs
+        min(workers, len(items)),
+        mp_context=context,
+        initializer=_start_worker,
+        initargs=(os.getpid(), initializer, initargs),
     ) as pool:
         yield from pool.map(function, items, chunksize=1)
