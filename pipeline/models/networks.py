@@ -65,7 +65,7 @@ def shrink_small_components(directions: torch.Tensor, tau: float | torch.Tensor)
     hedge, and any direction stays reachable. ``tau`` = 0 leaves the directions as they are.
     On 300 fresh objects Pokenet's mean axis-1 error went from 3.3° to 1.6° at tau = 0.1
     (two seeds; 2.6° at 0.05), fridges from 1.5° to 0.2° and boxes from 9.6° to 5.5°; at the
-    default 0.2, with this day's network, 1.2° against 2.0° at 0.1 (README, Models)."""
+    default 0.2, with the network of 2026-12-20, 1.2° against 2.0° at 0.1 (README, Models)."""
     # No branch on tau: reading a buffer's value would stall the GPU on every forward pass.
     # At tau = 0 the scale is 0, and 0 x tanh(...) takes nothing away.
     scale = tau * directions.norm(dim=-1, keepdim=True).detach().clamp_min(1e-6)
