@@ -20,7 +20,7 @@ render_sim:
     laptop: 100                #   comparison of the models to chance (95 % CIs wider than the errors)
     washing_machine: 100
     fridge: 100
-    drawer: 100                #   200 a category at the same 2700 steps did worse (README, Models)
+    drawer: 100                #   200 a category at the same 2700 steps did worse (reports/experiments.md)
     box: 100
     furniture: 24
   partnet_dirs:                # folders searched for mobility.urdf; missing ones are skipped
