@@ -8,7 +8,9 @@ towards the camera, the front is told by motion where it can be: the face along 
 most frame-0 points move away during the demonstration (doors and drawers are on the front).
 Where the motion does not tell (a lid opens upwards), the face most directly facing the
 camera is taken: right while the camera stands within 45° of the front, a quarter turn off
-beyond, which the network then has to see through (boxes and laptops).
+beyond, which the network then has to see through (boxes and laptops). A first frame without
+vertical faces (a closed laptop is a flat slab) leaves the faces to the middle or last frame,
+where an opened lid stands up.
 """
 
 from __future__ import annotations
@@ -36,33 +38,27 @@ def front_yaw(
 ) -> float | None:
     """The yaw (radians, about z) of the outward front normal of the object seen in
     ``sequence`` (T, N, 3) or one cloud (N, 3), in a gravity-aligned frame (z up) whose origin
-    is the camera; None when too few normals are near horizontal (|n_z| < ``max_tilt``).
+    is the camera; None when no frame looked at has enough near-horizontal normals
+    (|n_z| < ``max_tilt``): frame 0, else the middle frame, else the last.
 
     A frame-0 point has moved when no later frame has a point within ``moved_share`` of the
     object's radius; motion picks the face when the moved points along it are more than
-    ``decisive_share`` of all moved points and twice those along the other candidate. Clouds
-    of more than ``max_points`` are strided down to about that many: on the shards'
+    ``decisive_share`` of all moved points and twice those along the other candidate. Faces
+    found on a later frame are not tested by motion: the face nearest the camera is taken.
+    Clouds of more than ``max_points`` are strided down to about that many: on the shards'
     1024-point clouds that halves the cost and leaves the fronts found as they were."""
     clouds = np.asarray(sequence, np.float64)
     clouds = clouds.reshape((1, *clouds.shape) if clouds.ndim == 2 else clouds.shape)
     clouds = clouds[:, :: max(1, clouds.shape[1] // max_points)]
     first = clouds[0][np.isfinite(clouds[0]).all(axis=1)]
-    if len(first) < neighbours:
+    faces = _faces(first, neighbours, max_tilt)
+    if faces is None:
+        for index in dict.fromkeys([len(clouds) // 2, len(clouds) - 1]) if len(clouds) > 1 else []:
+            cloud = clouds[index][np.isfinite(clouds[index]).all(axis=1)]
+            if (found := _faces(cloud, neighbours, max_tilt)) is not None:
+                return float(math.remainder(found[0], 2 * math.pi))
         return None
-    surface = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(first))
-    surface.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(neighbours))
-    normals = np.asarray(surface.normals)
-    horizontal = np.abs(normals[:, 2]) < max_tilt
-    if horizontal.sum() < neighbours:
-        return None
-    flat = normals[horizontal, :2]
-    yaw = np.arctan2(flat[:, 1], flat[:, 0])
-    # Four times the yaw maps the four faces (and both signs of each normal) onto one angle.
-    resultant = (np.linalg.norm(flat, axis=1) * np.exp(4j * yaw)).sum()
-    candidates = float(np.angle(resultant)) / 4 + np.arange(4) * (math.pi / 2)
-    towards_camera = -first.mean(axis=0)[:2]
-    facing = np.cos(candidates) * towards_camera[0] + np.sin(candidates) * towards_camera[1]
-    nearest, beside = candidates[np.argsort(-facing)[:2]]
+    nearest, beside, normals = faces
     if len(clouds) == 1:
         return float(math.remainder(nearest, 2 * math.pi))
     # The middle and last frames: the joints open one after another and stay open.
@@ -75,6 +71,28 @@ def front_yaw(
     if along[1] > 2 * along[0] and along[1] > decisive_share * moved.sum():
         return float(math.remainder(beside, 2 * math.pi))
     return float(math.remainder(nearest, 2 * math.pi))
+
+
+def _faces(cloud: Array, neighbours: int, max_tilt: float) -> tuple[float, float, Array] | None:
+    """The yaws of the two vertical faces of ``cloud`` turned most towards the camera (the
+    origin), nearest first, and the cloud's normals; None with too few near-horizontal ones."""
+    if len(cloud) < neighbours:
+        return None
+    surface = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cloud))
+    surface.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(neighbours))
+    normals = np.asarray(surface.normals)
+    horizontal = np.abs(normals[:, 2]) < max_tilt
+    if horizontal.sum() < neighbours:
+        return None
+    flat = normals[horizontal, :2]
+    yaw = np.arctan2(flat[:, 1], flat[:, 0])
+    # Four times the yaw maps the four faces (and both signs of each normal) onto one angle.
+    resultant = (np.linalg.norm(flat, axis=1) * np.exp(4j * yaw)).sum()
+    candidates = float(np.angle(resultant)) / 4 + np.arange(4) * (math.pi / 2)
+    towards_camera = -cloud.mean(axis=0)[:2]
+    facing = np.cos(candidates) * towards_camera[0] + np.sin(candidates) * towards_camera[1]
+    nearest, beside = candidates[np.argsort(-facing)[:2]]
+    return float(nearest), float(beside), normals
 
 
 def sequence_front_yaw(points: ArrayLike, world_from_camera: ArrayLike | None) -> float:

@@ -62,3 +62,35 @@ def test_no_vertical_faces_gives_none() -> None:
     rng = np.random.default_rng(0)
     flat = np.column_stack([rng.uniform(-0.5, 0.5, (500, 2)), np.full(500, -1.0)])
     assert front_yaw(flat) is None
+
+
+def _laptop(front_yaw_deg: float, lid_deg: float, seed: int = 0) -> np.ndarray:
+    """Points of a 0.3 m laptop seen from 20° off its front (camera at the origin): the base's
+    top and the lid hinged at the base's back edge, opened by ``lid_deg`` (0: closed, a flat
+    slab; 90: upright, its inner face towards the front). Gravity-aligned frame, z up."""
+    rng = np.random.default_rng(seed)
+    side = 0.3
+    u, v = rng.uniform(0, side, (2, 800))
+    base = np.stack([u - side / 2, v - side / 2, np.zeros_like(u)], 1)
+    lid = np.stack(
+        [
+            -side / 2 + u * math.cos(math.radians(lid_deg)),
+            v - side / 2,
+            0.002 + u * math.sin(math.radians(lid_deg)),
+        ],
+        1,
+    )
+    view = math.radians(20.0)
+    eye = 1.5 * np.array([math.cos(view), math.sin(view), 0.8])
+    cloud = np.concatenate([base, lid]) - eye
+    return cloud @ yaw_rotation(-math.radians(front_yaw_deg)).T
+
+
+def test_a_closed_laptop_takes_its_front_from_the_opened_lid() -> None:
+    """Frame 0 is a flat slab: no vertical face tells the front there, so a later frame's lid,
+    standing up, gives the faces, and the one towards the camera is the front."""
+    front = 60.0
+    sequence = np.stack([_laptop(front, lid, seed=t) for t, lid in enumerate([0.0, 45.0, 95.0])])
+    assert front_yaw(sequence[0]) is None
+    assert _error_deg(front_yaw(sequence), front) < 3.0
+    assert front_yaw(sequence[[0, 0, 0]]) is None  # never opened: nothing tells the faces
