@@ -50,27 +50,37 @@ def front_yaw(
     clouds = np.asarray(sequence, np.float64)
     clouds = clouds.reshape((1, *clouds.shape) if clouds.ndim == 2 else clouds.shape)
     clouds = clouds[:, :: max(1, clouds.shape[1] // max_points)]
-    first = clouds[0][np.isfinite(clouds[0]).all(axis=1)]
+    yaw = _front(clouds, neighbours, max_tilt, moved_share, decisive_share)
+    return None if yaw is None else float(math.remainder(yaw, 2 * math.pi))
+
+
+def _front(
+    clouds: Array, neighbours: int, max_tilt: float, moved_share: float, decisive_share: float
+) -> float | None:
+    """``front_yaw`` of (T, N, 3) ``clouds``, not yet wrapped to (-pi, pi]."""
+    first = _finite(clouds[0])
+    # The middle and last frames: the joints open one after another and stay open.
+    later = [len(clouds) // 2, len(clouds) - 1] if len(clouds) > 1 else []
     faces = _faces(first, neighbours, max_tilt)
     if faces is None:
-        for index in dict.fromkeys([len(clouds) // 2, len(clouds) - 1]) if len(clouds) > 1 else []:
-            cloud = clouds[index][np.isfinite(clouds[index]).all(axis=1)]
-            if (found := _faces(cloud, neighbours, max_tilt)) is not None:
-                return float(math.remainder(found[0], 2 * math.pi))
-        return None
+        found = (_faces(_finite(clouds[index]), neighbours, max_tilt) for index in dict.fromkeys(later))
+        return next((nearest for nearest, _, _ in filter(None, found)), None)
     nearest, beside, normals = faces
-    if len(clouds) == 1:
-        return float(math.remainder(nearest, 2 * math.pi))
-    # The middle and last frames: the joints open one after another and stay open.
-    later = clouds[[len(clouds) // 2, -1]]
-    moved = _moved(first, later, moved_share)
+    if not later:
+        return nearest
+    moved = _moved(first, clouds[later], moved_share)
     along = [
         int((moved & (np.abs(normals[:, :2] @ [math.cos(c), math.sin(c)]) > 0.9)).sum())
         for c in (nearest, beside)
     ]
     if along[1] > 2 * along[0] and along[1] > decisive_share * moved.sum():
-        return float(math.remainder(beside, 2 * math.pi))
-    return float(math.remainder(nearest, 2 * math.pi))
+        return beside
+    return nearest
+
+
+def _finite(cloud: Array) -> Array:
+    """The points of ``cloud`` (N, 3) without a NaN or infinite coordinate."""
+    return cloud[np.isfinite(cloud).all(axis=1)]
 
 
 def _faces(cloud: Array, neighbours: int, max_tilt: float) -> tuple[float, float, Array] | None:
@@ -111,8 +121,7 @@ def _moved(first: Array, later: Array, share: float) -> NDArray[np.bool_]:
     """Which points of ``first`` lack a point of some ``later`` cloud within ``share`` of the
     object's radius."""
     gap = np.zeros(len(first))
-    for cloud in later:
-        cloud = cloud[np.isfinite(cloud).all(axis=1)]
+    for cloud in map(_finite, later):
         if len(cloud):
             gap = np.maximum(gap, cKDTree(cloud).query(first)[0])
     radius = float(np.linalg.norm(first - first.mean(axis=0), axis=1).max())
