@@ -38,6 +38,7 @@ def model_card(
         "seconds": result.get("seconds"),
         "device": str(result.get("device")),
         "torch": torch.__version__,
+        "cpu_kernels": torch.backends.cpu.get_cpu_capability(),  # pipeline.models.kernels
         "python": platform.python_version(),
         "git_commit": git_commit(),
     }
@@ -67,7 +68,8 @@ def write_card(folder: str | Path, card: dict[str, Any]) -> None:
         f"{card.get('seconds', 0):.0f} s of training",
         f"- best validation score (total loss): {card.get('best_score')}",
         f"- last epoch: {json.dumps(final)}",
-        f"- code: git {card.get('git_commit')}, torch {card.get('torch')}, python {card.get('python')}",
+        f"- code: git {card.get('git_commit')}, torch {card.get('torch')} "
+        f"({card.get('cpu_kernels')} CPU kernels), python {card.get('python')}",
         "",
         "## Params",
         "",
