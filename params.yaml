@@ -130,6 +130,12 @@ train:
                                #   object frame come out exact; 0 turns it off. Pokenet axis 1, sim_test and 300 fresh
                                #   objects (2026-12-20): 0.2 1.21° / 4.15 cm and 1.20° / 4.39 cm, 0.1 1.16° / 4.80 and
                                #   1.99° / 5.17 (README, Models); before the 2026-12-18 encoder 0.05 2.6°, 0 3.3°
+  dropout: 0.0                 # Pokenet's transformer and the GRU between its layers (ScrewNet*'s LSTM has none);
+                               #   0.1 until 2026-12-20. Three seeds each, every model at it, axis 1, sim_test /
+                               #   300 fresh objects: Pokenet 0.93° / 4.27 cm and 1.35° / 4.58 cm, ahead of both
+                               #   baselines in 3.3 and 5.0 of 6 categories, against 1.02° / 4.26 cm and 1.30° /
+                               #   4.55 cm, 2.7 and 4.0 at 0.1 (README, "No dropout"); the GRU 4.0° / 9.0 cm
+                               #   against 7.0° / 11.0 cm on sim_test
   ema_decay: 0.995             # every model: the weights validated and kept are an exponential moving average of
                                #   the trained ones (torch AveragedModel; half-life 138 steps, 8 epochs); 0: the raw
                                #   weights. Pokenet with shrink 0.2: 1.19° / 4.07 cm and 1.18° / 4.30 cm (above: 0)

@@ -15,7 +15,7 @@ as the evaluate stage scores a sample (``predict`` with the params' ``evaluate.d
 ``evaluate.mirror``: that many views of the sample in one batch, and the OKSMs made from them).
 Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder used
 until 2026-12-18) against ``max`` (what it uses now), side by side on Pokenet's per-point
-features of one batch (reports/experiments.md, "Training benchmark"); and Pokenet's training rate
+features of one batch (reports/timings.md, "Training benchmark, by date"); and Pokenet's training rate
 with the per-point MLP of before (64, 128, 256) against the params' ``encoder``, side by side.
 Needs the simulated shards (`dvc repro render_sim`).
 """
@@ -127,7 +127,9 @@ def main() -> None:
     encoder = tuple(params.get("encoder", ENCODER_WIDTHS))
     for kind in ("pokenet", "gru", "screwnet"):
         cues = tuple(params["motion_cues"][kind])
-        model = build_model(kind, frames, cues, float(params["direction_shrink"]), encoder)
+        model = build_model(
+            kind, frames, cues, float(params["direction_shrink"]), encoder, float(params.get("dropout", 0.0))
+        )
         training = training_rate(model, made)
         model.eval()
         one = made[0].points[:1]

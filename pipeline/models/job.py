@@ -20,7 +20,7 @@ import torch
 from pipeline.models.augment import AugmentConfig
 from pipeline.models.card import data_hashes, model_card, write_card
 from pipeline.models.losses import LossWeights
-from pipeline.models.networks import DIRECTION_SHRINK, ENCODER_WIDTHS, MOTION_CUES, build_model
+from pipeline.models.networks import DIRECTION_SHRINK, DROPOUT, ENCODER_WIDTHS, MOTION_CUES, build_model
 from pipeline.models.train import TrainConfig, device, load_checkpoint, save_checkpoint, train
 from pipeline.workers import spawn_map
 
@@ -66,7 +66,11 @@ def run(
     cues = tuple(params.get("motion_cues", {}).get(kind, MOTION_CUES))
     shrink = float(params.get("direction_shrink", DIRECTION_SHRINK))  # a fine-tune keeps its init's too
     encoder = tuple(params.get("encoder", ENCODER_WIDTHS))  # and its init's widths
-    model = build_model(kind, frames, cues, shrink, encoder) if init is None else load_checkpoint(init)[0]
+    dropout = float(params.get("dropout", DROPOUT))  # and its dropout
+    if init is None:
+        model = build_model(kind, frames, cues, shrink, encoder, dropout)
+    else:
+        model = load_checkpoint(init)[0]
     start = time.perf_counter()
     try:
         live = Live(str(live_dir), dvcyaml=None, save_dvc_exp=False, report=None)

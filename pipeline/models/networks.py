@@ -52,6 +52,12 @@ ENCODER_WIDTHS = (64, 64, 128)
 #: The widths every model had until 2026-12-18: what a checkpoint saved without its widths has.
 LEGACY_ENCODER_WIDTHS = (64, 128, 256)
 
+#: Default dropout of Pokenet's transformer and of the GRU between its layers (``train.dropout``):
+#: none, as ScrewNet*'s LSTM has none; augmentation and the weight average regularise.
+DROPOUT = 0.0
+#: What the two had until 2026-12-20: what a checkpoint saved without its dropout was trained with.
+LEGACY_DROPOUT = 0.1
+
 
 def shrink_small_components(directions: torch.Tensor, tau: float | torch.Tensor) -> torch.Tensor:
     """(..., 3) directions with every component much smaller than ``tau`` x their length pulled
@@ -166,7 +172,7 @@ class Pokenet(nn.Module):
         width: int = 128,
         layers: int = 2,
         heads: int = 4,
-        dropout: float = 0.1,
+        dropout: float = DROPOUT,
         slots: int = SLOTS,
         cues: tuple[str, ...] = MOTION_CUES,
         direction_shrink: float = DIRECTION_SHRINK,
@@ -174,6 +180,7 @@ class Pokenet(nn.Module):
     ) -> None:
         super().__init__()
         self.frames, self.slots, self.temporal, self.cues = frames, slots, temporal, tuple(cues)
+        self.dropout = float(dropout)
         if not direction_shrink >= 0.0:
             raise ValueError(f"direction_shrink must be >= 0, not {direction_shrink}")
         self.direction_shrink: torch.Tensor
@@ -278,16 +285,18 @@ def build_model(
     cues: tuple[str, ...] = MOTION_CUES,
     direction_shrink: float = DIRECTION_SHRINK,
     encoder: tuple[int, ...] = ENCODER_WIDTHS,
+    dropout: float = DROPOUT,
 ) -> nn.Module:
     """``pokenet``, ``gru`` (Pokenet with a GRU) or ``screwnet``, reading the motion ``cues``
     of ``with_motion`` besides the points through a per-point MLP of these ``encoder`` widths;
-    ``direction_shrink``: Pokenet's and the GRU's (ScrewNet* keeps its Plücker line as Jain et
-    al. predict it)."""
+    ``direction_shrink`` and ``dropout``: Pokenet's and the GRU's (ScrewNet* keeps its Plücker
+    line as Jain et al. predict it, and its LSTM has no dropout)."""
     encoder = tuple(encoder)
-    if kind == "pokenet":
-        return Pokenet(frames, "transformer", cues=cues, direction_shrink=direction_shrink, encoder=encoder)
-    if kind == "gru":
-        return Pokenet(frames, "gru", cues=cues, direction_shrink=direction_shrink, encoder=encoder)
+    if kind in ("pokenet", "gru"):
+        temporal = "transformer" if kind == "pokenet" else "gru"
+        return Pokenet(
+            frames, temporal, dropout=dropout, cues=cues, direction_shrink=direction_shrink, encoder=encoder
+        )
     if kind == "screwnet":
         return ScrewNetK(frames, cues=cues, encoder=encoder)
     raise ValueError(f"unknown model {kind!r} (pokenet, gru or screwnet)")

@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import LEGACY_ENCODER_WIDTHS, MOTION_CUES, PointNetEncoder
+from pipeline.models.networks import LEGACY_DROPOUT, LEGACY_ENCODER_WIDTHS, MOTION_CUES, PointNetEncoder
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -226,6 +226,7 @@ def save_checkpoint(model: nn.Module, kind: str, frames: int, path: str | Path, 
         "frames": frames,
         "cues": cues,
         "encoder": widths,
+        "dropout": float(getattr(model, "dropout", 0.0)),  # ScrewNet* has none
         "state_dict": model.state_dict(),
         "card": card,
     }
@@ -246,6 +247,7 @@ def load_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any]]:
         int(saved["frames"]),
         tuple(saved.get("cues", MOTION_CUES)),
         encoder=tuple(saved.get("encoder", LEGACY_ENCODER_WIDTHS)),  # saved before the widths were
+        dropout=float(saved.get("dropout", LEGACY_DROPOUT)),  # a fine-tune trains with its init's
     )
     state = dict(saved["state_dict"])
     if hasattr(model, "direction_shrink") and "direction_shrink" not in state:

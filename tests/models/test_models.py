@@ -243,6 +243,29 @@ def test_a_checkpoint_from_before_the_direction_shrink_loads_without_it(tmp_path
         load_checkpoint(tmp_path / "other.pt")
 
 
+def _dropouts(model: torch.nn.Module) -> set[float]:
+    rates = {float(m.p) for m in model.modules() if isinstance(m, nn.Dropout)}
+    return rates | {float(m.dropout) for m in model.modules() if isinstance(m, nn.GRU)}
+
+
+def test_the_dropout_is_a_param_the_checkpoint_keeps_and_old_checkpoints_had_a_tenth(tmp_path: Path) -> None:
+    points = make_batch(moving_rows(2)).points
+    for kind in ("pokenet", "gru"):
+        model = build_model(kind, T, ("first",)).train()
+        assert _dropouts(model) == {0.0}  # the default: none, so training sees the network it keeps
+        with torch.no_grad():
+            assert torch.equal(model(points).directions, model(points).directions)
+    model = build_model("pokenet", T, ("first",), dropout=0.25)
+    assert _dropouts(model) == {0.25}
+    with torch.no_grad():
+        assert not torch.equal(model.train()(points).directions, model(points).directions)
+    saved = torch.load(_saved(model.eval(), tmp_path / "new.pt"), weights_only=False)
+    assert _dropouts(load_checkpoint(tmp_path / "new.pt")[0]) == {0.25}
+    del saved["dropout"]  # as checkpoints were saved before it was a param
+    torch.save(saved, tmp_path / "old.pt")
+    assert _dropouts(load_checkpoint(tmp_path / "old.pt")[0]) == {0.1}
+
+
 def _saved(model: torch.nn.Module, path: Path) -> Path:
     save_checkpoint(model, "pokenet", T, path, {})
     return path
