@@ -29,7 +29,7 @@ import numpy as np
 import torch
 
 from pipeline.models.augment import augment
-from pipeline.models.job import train_config
+from pipeline.models.job import new_model, train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import ENCODER_WIDTHS, LEGACY_ENCODER_WIDTHS, build_model, with_motion
 from pipeline.models.predict import predict
@@ -126,10 +126,7 @@ def main() -> None:
     worst_ratio, worst_ms = float("inf"), 0.0
     encoder = tuple(params.get("encoder", ENCODER_WIDTHS))
     for kind in ("pokenet", "gru", "screwnet"):
-        cues = tuple(params["motion_cues"][kind])
-        model = build_model(
-            kind, frames, cues, float(params["direction_shrink"]), encoder, float(params.get("dropout", 0.0))
-        )
+        model = new_model(params, kind, frames)
         training = training_rate(model, made)
         model.eval()
         one = made[0].points[:1]

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from torch import nn
 
 from pipeline.models.augment import AugmentConfig
 from pipeline.models.card import data_hashes, model_card, write_card
@@ -46,6 +47,19 @@ def train_config(params: dict[str, Any], model: str) -> TrainConfig:
     )
 
 
+def new_model(params: dict[str, Any], kind: str, frames: int) -> nn.Module:
+    """A freshly initialised ``kind`` model as a ``train`` params block describes it: the motion
+    channels it reads (``motion_cues``), ``direction_shrink``, ``encoder`` and ``dropout``."""
+    return build_model(
+        kind,
+        frames,
+        tuple(params.get("motion_cues", {}).get(kind, MOTION_CUES)),
+        float(params.get("direction_shrink", DIRECTION_SHRINK)),
+        tuple(params.get("encoder", ENCODER_WIDTHS)),
+        float(params.get("dropout", DROPOUT)),
+    )
+
+
 def run(
     params: dict[str, Any],
     kind: str,
@@ -62,15 +76,8 @@ def run(
 
     config = train_config(params, kind)
     torch.manual_seed(config.seed)  # the initial weights too: two runs give the same model
-    # The motion channels each model reads (``train.motion_cues``; a fine-tune keeps its init's).
-    cues = tuple(params.get("motion_cues", {}).get(kind, MOTION_CUES))
-    shrink = float(params.get("direction_shrink", DIRECTION_SHRINK))  # a fine-tune keeps its init's too
-    encoder = tuple(params.get("encoder", ENCODER_WIDTHS))  # and its init's widths
-    dropout = float(params.get("dropout", DROPOUT))  # and its dropout
-    if init is None:
-        model = build_model(kind, frames, cues, shrink, encoder, dropout)
-    else:
-        model = load_checkpoint(init)[0]
+    # A fine-tune keeps its init's cues, shrink, widths and dropout.
+    model = new_model(params, kind, frames) if init is None else load_checkpoint(init)[0]
     start = time.perf_counter()
     try:
         live = Live(str(live_dir), dvcyaml=None, save_dvc_exp=False, report=None)

@@ -31,10 +31,11 @@ def cpu_has_avx2(cpuinfo: Path = Path("/proc/cpuinfo")) -> bool:
     if platform.machine().lower() not in {"x86_64", "amd64"}:
         return False
     try:
-        text = cpuinfo.read_text(errors="replace")
+        with cpuinfo.open(errors="replace") as lines:  # every core repeats its flags: the first will do
+            flags = next((line for line in lines if line.startswith("flags")), "")
     except OSError:
         return False
-    return any(line.startswith("flags") and "avx2" in line.split() for line in text.splitlines())
+    return "avx2" in flags.split()
 
 
 def pin_cpu_kernels() -> str | None:
