@@ -244,6 +244,8 @@ readme:
   evaluate: metrics/evaluate   # <model>.json of the evaluate stage
   models: [pokenet, pokenet_finetuned, gru, screwnet, analytic]
   sets: [sim_test, held_out, partnet, recordings]
+  featured: pokenet            # the model set against each other one, per category (as evaluate.featured)
+  paired_set: sim_test         #   on this test set (metrics/evaluate/paired_<featured>.json)
   plan: metrics/plan.json
   source_picture: plots/evaluate/sample_sim_test.png
   picture: reports/sample.png  # kept in git, so the README shows it

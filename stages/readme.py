@@ -1,7 +1,8 @@
 """DVC stage readme: the README's results section from the metrics of this run.
 
 Reads params ``readme``; writes the axis-1 errors of every model on every test set
-(``metrics/evaluate``), the planning success (``metrics/plan.json``) and a sample picture
+(``metrics/evaluate``), the featured model against each other one per category of a set
+(``featured``, ``paired_set``), the planning success (``metrics/plan.json``) and a sample picture
 (copied to ``reports/sample.png``, which git keeps) between the README's results markers.
 """
 
@@ -28,7 +29,10 @@ def main() -> None:
     planned = json.loads(Path(params["plan"]).read_text())
     with atomic_path(params["picture"]) as temporary:
         shutil.copyfile(params["source_picture"], temporary)
-    section = results_section(evaluated, planned, list(params["sets"]), params["picture"])
+    featured = params["featured"]
+    paired_file = Path(params["evaluate"]) / f"paired_{featured}.json"
+    paired = (json.loads(paired_file.read_text()), featured, params["paired_set"])
+    section = results_section(evaluated, planned, list(params["sets"]), params["picture"], paired)
     readme = Path(params["readme"])
     atomic_write_text(readme, replace_section(readme.read_text(), section))
 

@@ -136,6 +136,14 @@ def evaluate(
     return results
 
 
+def by_sample(evaluated: list[Evaluated]) -> dict[str, SampleComparison]:
+    """Sample id -> comparison, for pairing two models' results (``paired_summary``)."""
+    found = {e.sample_id: e.comparison for e in evaluated}
+    if len(found) != len(evaluated):
+        raise ValueError(f"{len(evaluated) - len(found)} sample ids occur twice in one test set")
+    return found
+
+
 def default_test_sets(sim: str | Path, real: str | Path, held_out: tuple[str, ...]) -> list[TestSet]:
     """The four sets of the paper's evaluation: procedural test objects of the training
     categories, the held-out categories (furniture), the PartNet-Mobility objects, and the

@@ -20,10 +20,45 @@ def _pair(summary: dict[str, Any] | None) -> str:
     return f"{direction:.1f}° / {position:.1f} cm (n={overall['samples']})"
 
 
+def _lead(measure: dict[str, Any]) -> str:
+    difference, p = measure["mean_difference"]["mean"], measure["wilcoxon_p"]
+    if difference is None:
+        return "-"
+    return f"{difference:+.2f}° · {measure['first_closer']:.2f} · p {'-' if p is None else f'{p:.2g}'}"
+
+
+def paired_section(paired: dict[str, Any], featured: str, set_name: str) -> list[str]:
+    """Markdown lines: ``featured`` against each other model on ``set_name``, per category."""
+    by_other = paired.get(set_name, {})
+    categories = sorted({c for summary in by_other.values() for c in summary["per_category"]})
+    lines = [
+        f"Sample by sample, `{featured}` against each model on {set_name} "
+        f"(`metrics/evaluate/paired_{featured}.json`), per category: the mean of its axis-1 "
+        f"direction error minus the other's (negative: `{featured}` is closer) · the share of "
+        "samples where it is closer · the Wilcoxon signed-rank p-value:",
+        "",
+        "| against | " + " | ".join(categories) + " |",
+        "|---|" + "---|" * len(categories),
+    ]
+    for other, summary in by_other.items():
+        cells = [
+            _lead(summary["per_category"][c]["direction_deg"]) if c in summary["per_category"] else "-"
+            for c in categories
+        ]
+        lines.append(f"| {other} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def results_section(
-    evaluated: dict[str, dict[str, Any]], planned: dict[str, Any] | None, sets: list[str], picture: str
+    evaluated: dict[str, dict[str, Any]],
+    planned: dict[str, Any] | None,
+    sets: list[str],
+    picture: str,
+    paired: tuple[dict[str, Any], str, str] | None = None,
 ) -> str:
-    """Markdown: axis-1 errors per model and test set, planning success per category, a picture."""
+    """Markdown: axis-1 errors per model and test set, with ``paired`` (the paired metrics, the
+    featured model, the set) the featured model against each other per category, planning
+    success per category, and a picture."""
     lines = [
         "Axis-1 direction / position errors, means over each test set (`reports/results.md` has "
         "every category and axis with 95 % CIs):",
@@ -33,6 +68,8 @@ def results_section(
     ]
     for model, by_set in evaluated.items():
         lines.append(f"| {model} | " + " | ".join(_pair(by_set.get(name)) for name in sets) + " |")
+    if paired:
+        lines += ["", *paired_section(*paired)]
     if planned:
         categories = sorted(planned["true"]["success_by_category"])
         lines += [

@@ -62,6 +62,50 @@ def results_table(metrics: dict[str, dict[str, Any]], sets: list[str]) -> str:
     return "\n".join(lines)
 
 
+def _difference(measure: dict[str, Any]) -> list[str]:
+    difference = measure["mean_difference"]
+    p = measure["wilcoxon_p"]
+    closer = measure["first_closer"]
+    return [
+        _cell(difference, 2),
+        "-" if closer is None else f"{closer:.2f} / {measure['second_closer']:.2f}",
+        "-" if p is None else f"{p:.2g}",
+    ]
+
+
+def paired_table(paired: dict[str, dict[str, Any]], featured: str) -> str:
+    """Markdown: per test set and category, ``featured`` against each other model on axis 1,
+    sample by sample (``pipeline.evaluation.paired``): the mean difference of the errors with
+    its 95 % CI (negative: ``featured`` is closer), the share of samples each is closer on, and
+    the Wilcoxon signed-rank p-value."""
+    lines = [
+        f"## {featured} against each model, sample by sample",
+        "",
+        f"Axis 1, {featured}'s error minus the other's on the same samples: the mean ± half its "
+        f"95 % CI (negative: {featured} is closer), the share of samples where {featured} / the "
+        "other is closer, and the Wilcoxon signed-rank p-value (one outlier cannot swing it).",
+        "",
+    ]
+    for set_name, by_other in paired.items():
+        lines += [
+            f"### {set_name}",
+            "",
+            "| category | against | n | Δ dir (°) | closer | p | Δ pos (cm) | closer | p |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        categories = sorted({c for summary in by_other.values() for c in summary["per_category"]})
+        for category in ["overall", *categories]:
+            for other, summary in by_other.items():
+                block = summary["overall"] if category == "overall" else summary["per_category"].get(category)
+                if not block or not block["samples"]:
+                    continue
+                cells = [category, other, str(block["samples"])]
+                cells += _difference(block["direction_deg"]) + _difference(block["position_cm"])
+                lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def plot_errors(results: dict[str, list[Evaluated]], title: str, path: str | Path) -> None:
     """Box plots of axis-1 direction and position errors per category, one box per model."""
     categories = sorted({r.category for rs in results.values() for r in rs})
