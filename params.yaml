@@ -78,7 +78,7 @@ ingest:
   pair_tolerance_ms: 10.0      # largest stamp gap between the cameras' frames of a pair
   strict: false                # true: a refused session fails the stage
   compression: lz4             # Parquet codec of the frame tables: lz4, zstd (smaller, slower) or none (ingest
-                               #   about twice as fast, tables 15 % bigger: benchmarks/ingest.py)
+                               #   about twice as fast, tables 11 % bigger: benchmarks/ingest.py)
   output: data/frames
   metrics: metrics/ingest.json
 

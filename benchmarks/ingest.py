@@ -6,15 +6,16 @@ Writes synthetic stereo RGB-D recordings in the four formats (textured images, d
 then for each: reads every message's raw bytes with the bare reader (rosbags AnyReader, or
 mcap for plain MCAP) and runs the full ingest (decode, pairing, frame-table Parquet write),
 printing MB of log per second (the fastest of a few warm passes) and their ratio (goal >=
-0.5). Then the peak RSS of ingesting a recording ten times longer against the short one
-(goal <= 1.2x), each in a fresh process.
+0.5). Beside them, the ceiling of that ratio on this machine: pyarrow alone writing the
+decoded frames (the ingest's own table, held in memory) with the same codec, against the bare
+read; the ingest reads, decodes and pairs besides. Then the peak RSS of ingesting a
+recording ten times longer against the short one (goal <= 1.2x), each in a fresh process.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import resource
 import subprocess
 import sys
 import tempfile
@@ -22,9 +23,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pyarrow.parquet as pq
 
 from pipeline.geometry import make_transform
-from pipeline.recordings.frames import FRAME_COMPRESSION
+from pipeline.recordings.frames import FRAME_COMPRESSION, FRAME_ROW_GROUP_ROWS
 from pipeline.recordings.writers import FORMATS, SUFFIX, RecordingWriter
 
 RATIO_GOAL, MEMORY_GOAL = 0.5, 1.2
@@ -88,6 +90,27 @@ def bare_read(path: Path, fmt: str) -> float:
     return time.perf_counter() - start
 
 
+def parquet_write(frames: Path, work: Path, compression: str) -> float:
+    """Seconds for pyarrow alone to write the frame table under ``frames`` again (read into memory
+    first, not timed) to a new file with the same codec and row groups: what an ingest that
+    read and decoded nothing would take."""
+    table = pq.read_table(sorted(frames.rglob("*.parquet")))
+    target = work / "parquet_write.parquet"
+    start = time.perf_counter()
+    pq.write_table(
+        table,
+        target,
+        row_group_size=FRAME_ROW_GROUP_ROWS,
+        compression=compression,
+        compression_level=1 if compression == "zstd" else None,
+        use_dictionary=False,
+        write_statistics=False,
+    )
+    seconds = time.perf_counter() - start
+    target.unlink()
+    return seconds
+
+
 def ingest(path: Path, out: Path, compression: str = FRAME_COMPRESSION) -> float:
     """Seconds for the full ingest of ``path`` into a frame table under ``out``."""
     from pipeline.recordings.formats import Recording
@@ -106,8 +129,11 @@ def ingest(path: Path, out: Path, compression: str = FRAME_COMPRESSION) -> float
 def benchmark(frames_short: int, width: int, height: int, compression: str, work: Path) -> None:
     """Print the throughput table and the memory ratio, writing the logs under ``work``."""
     print(f"{frames_short} stereo frames at {width}x{height}, rgb8 + 16UC1 depth; frame table {compression}")
-    print(f"{'format':<13} {'MB':>6} {'bare MB/s':>10} {'ingest MB/s':>12} {'ratio':>6}")
-    ratios = []
+    print(
+        f"{'format':<13} {'MB':>6} {'bare MB/s':>10} {'ingest MB/s':>12} {'ratio':>6} "
+        f"{'Parquet MB/s':>13} {'ceiling':>8}"
+    )
+    ratios, ceilings = [], []
     for fmt in FORMATS:
         path = work / f"demo_{fmt}{SUFFIX[fmt]}"
         write_recording(path, fmt, frames_short, width, height)
@@ -117,9 +143,18 @@ def benchmark(frames_short: int, width: int, height: int, compression: str, work
         # each ingest replaces the last one's frame table (the writer swaps its folder in).
         bare = megabytes / min(bare_read(path, fmt) for _ in range(REPEATS + 1))
         full = megabytes / min(ingest(path, work / f"frames_{fmt}", compression) for _ in range(REPEATS + 1))
+        table_dir = work / f"frames_{fmt}"
+        write = megabytes / min(parquet_write(table_dir, work, compression) for _ in range(REPEATS + 1))
         ratios.append(full / bare)
-        print(f"{fmt:<13} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f}")
-    print(f"ingest/bare ratio: worst {min(ratios):.2f} (goal >= {RATIO_GOAL})")
+        ceilings.append(min(1.0, write / bare))
+        print(
+            f"{fmt:<13} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f} "
+            f"{write:13.0f} {ceilings[-1]:8.2f}"
+        )
+    print(
+        f"ingest/bare ratio: worst {min(ratios):.2f} (goal >= {RATIO_GOAL}); pyarrow writing the "
+        f"decoded frames alone reaches {min(ceilings):.2f} at worst on this machine"
+    )
     peaks = []
     for frames in (frames_short, 10 * frames_short):
         path = work / f"memory_{frames}.mcap"
@@ -136,6 +171,16 @@ def benchmark(frames_short: int, width: int, height: int, compression: str, work
         f"peak RSS: {peaks[0]:.0f} MB for {frames_short} frames, {peaks[1]:.0f} MB for {10 * frames_short} "
         f"frames: {peaks[1] / peaks[0]:.2f}x (goal <= {MEMORY_GOAL}x)"
     )
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident set since it started (``VmHWM``). Not ``getrusage``'s
+    ``ru_maxrss``: Linux carries that over from the parent through fork and exec, so a child
+    started by a big parent reports the parent's size."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    raise RuntimeError("/proc/self/status has no VmHWM line (not Linux?)")
 
 
 def main() -> None:
@@ -155,7 +200,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.child:
         ingest(Path(args.child[0]), Path(args.child[1]), args.child[2])
-        print(json.dumps({"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+        print(json.dumps({"peak_rss_mb": peak_rss_mb()}))
         return
     with tempfile.TemporaryDirectory(prefix="oksm-ingest-bench-") as work:  # gigabytes of logs: removed after
         benchmark(args.frames, args.width, args.height, args.compression, Path(work))

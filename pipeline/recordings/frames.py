@@ -18,6 +18,8 @@ from pipeline.shards.writer import DatasetWriter
 #: Parquet codec of frame tables: lz4 writes images 1.5x faster than zstd-1 for 17 % more bytes
 #: (synthetic camera images); "none" is faster still and as big as the log.
 FRAME_COMPRESSION = "lz4"
+#: Frames per Parquet row group: eight stereo VGA frames are about 25 MB, decoded.
+FRAME_ROW_GROUP_ROWS = 8
 
 
 class FrameDatasetWriter:
@@ -36,7 +38,7 @@ class FrameDatasetWriter:
                 "frame",
                 {"height": height, "width": width},
                 self.provenance,
-                row_group_rows=8,
+                row_group_rows=FRAME_ROW_GROUP_ROWS,
                 compression=self.compression,
                 compression_level=1 if self.compression == "zstd" else None,
             )
