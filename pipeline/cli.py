@@ -12,8 +12,10 @@ from typing import Any
 import numpy as np
 
 #: Point subsets of each frame a model sees in ``predict`` and ``evaluate``, its predictions
-#: combined (``pipeline.models.predict.combine_draws``); the evaluate stage's is a param.
-DRAWS = 4
+#: combined (``pipeline.models.predict.combine_draws``): the evaluate stage's default
+#: (``evaluate.draws``, each subset also seen mirrored), so that both score alike. It was 4,
+#: left over from the stage's old default, until 2026-12-20.
+DRAWS = 2
 
 
 def _fit(args: argparse.Namespace) -> int:
@@ -186,9 +188,9 @@ def _predict(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from pipeline.evaluation import summarize, write_metrics
-    from pipeline.models.evaluate import TestSet, evaluate, load_predictor
-    from pipeline.models.report import results_table
+    from pipeline.evaluation import paired_summary, summarize, write_metrics
+    from pipeline.models.evaluate import Evaluated, TestSet, by_sample, evaluate, load_predictor
+    from pipeline.models.report import paired_table, results_table
     from pipeline.shards import ShardError
     from pipeline.shards.info import DatasetInfo
 
@@ -215,6 +217,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         print(f"error: models named alike ({', '.join(names)}); name them: NAME=PATH", file=sys.stderr)
         return 2
     metrics: dict[str, dict[str, Any]] = {}
+    evaluated: dict[str, list[Evaluated]] = {}
     for name, (_, path) in zip(names, named, strict=True):
         try:
             predictor, points = load_predictor(path, args.points)
@@ -223,8 +226,18 @@ def _evaluate(args: argparse.Namespace) -> int:
             return 2
         results = evaluate(predictor, test_set, points, draws=args.draws, seed=args.seed, mirror=args.mirror)
         metrics[name] = {args.split: summarize(r.comparison for r in results)}
+        evaluated[name] = results
         print(f"{name}: {len(results)} samples of {args.data}/{args.split}", file=sys.stderr)
     print(results_table(metrics, [args.split]))
+    first, *others = names
+    if others:  # the first model against each other one, sample by sample
+        paired = {
+            args.split: {
+                other: paired_summary(by_sample(evaluated[first]), by_sample(evaluated[other]))
+                for other in others
+            }
+        }
+        print(paired_table(paired, first))
     if args.json:
         write_metrics({name: by_set[args.split] for name, by_set in metrics.items()}, args.json)
         print(f"metrics: {args.json}", file=sys.stderr)
@@ -280,7 +293,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     _add_draw_options(predict)
     predict.set_defaults(run=_predict)
     score = commands.add_parser(
-        "evaluate", help="score models on any sequence dataset's split, with the evaluate stage's metrics"
+        "evaluate",
+        help="score models on any sequence dataset's split, with the evaluate stage's metrics; the "
+        "first model is also set against each other one, sample by sample",
     )
     score.add_argument("models", nargs="+", help="checkpoints (model.pt), or analytic; NAME=PATH names a row")
     score.add_argument("--data", type=Path, required=True, help="a sequence dataset folder (shards + meta)")

@@ -124,6 +124,7 @@ def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
     captured = capsys.readouterr()
     assert "| overall | mine | 9 |" in captured.out and "| drawer | mine | 3 |" in captured.out
     assert "mine: 9 samples" in captured.err
+    assert "against each model" not in captured.out  # one model: nothing to pair
     scores = json.loads(metrics.read_text())["mine"]
     assert scores["overall"]["samples"] == 9
     assert set(scores["per_category"]) == {"drawer", "fridge", "microwave"}
@@ -134,6 +135,10 @@ def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
     assert main(["evaluate", f"mine={model}", "--data", str(data), *only_procedural]) == 0
     assert "mine: 6 samples" in capsys.readouterr().err
     assert set(json.loads(metrics.read_text())["mine"]["per_category"]) == kept
+    # Two models: the first against the second, sample by sample; the same model twice ties.
+    assert main(["evaluate", f"mine={model}", f"again={model}", "--data", str(data)]) == 0
+    paired = capsys.readouterr().out.split("## mine against each model")[1]
+    assert "| overall | again | 9 | 0.00 ± 0.00 | 0.00 / 0.00 | - |" in paired
 
     assert main(["evaluate", str(model), "--data", str(tmp_path / "nothing")]) == 1
     assert "info.json: missing" in capsys.readouterr().err
