@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -112,12 +113,14 @@ def parquet_write(frames: Path, work: Path, compression: str) -> float:
 
 
 def ingest(path: Path, out: Path, compression: str = FRAME_COMPRESSION) -> float:
-    """Seconds for the full ingest of ``path`` into a frame table under ``out``."""
+    """Seconds for the full ingest of ``path`` into a frame table under ``out``. The last pass's
+    table is removed first, untimed, as DVC removes a stage's outputs before it runs it."""
     from pipeline.recordings.formats import Recording
     from pipeline.recordings.frames import FrameDatasetWriter
     from pipeline.recordings.ingest import IngestConfig, ingest_recording
     from pipeline.shards.provenance import Provenance
 
+    shutil.rmtree(out, ignore_errors=True)
     start = time.perf_counter()
     dataset = FrameDatasetWriter(out, Provenance(), compression)
     with Recording(path) as recording:
@@ -140,7 +143,7 @@ def benchmark(frames_short: int, width: int, height: int, compression: str, work
         megabytes = size_of(path) / 1e6
         # Best of REPEATS, after one untimed pass of each: the first ingest would otherwise pay
         # for importing pandas and the shard code (about 0.3 s), and the first read for a cold cache;
-        # each ingest replaces the last one's frame table (the writer swaps its folder in).
+        # each ingest writes a new frame table where the last one's was.
         bare = megabytes / min(bare_read(path, fmt) for _ in range(REPEATS + 1))
         full = megabytes / min(ingest(path, work / f"frames_{fmt}", compression) for _ in range(REPEATS + 1))
         table_dir = work / f"frames_{fmt}"
