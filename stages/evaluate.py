@@ -7,7 +7,7 @@ axis 1-3 direction and position errors with 95 % CIs, state errors, DoF / type /
 accuracy; what ``dvc metrics diff`` compares), ``metrics/evaluate/paired_<featured>.json``
 (the featured model against each other one, sample by sample: ``pipeline.evaluation.paired``),
 ``reports/results.md`` (the paper's table shape, then the paired differences), and pictures
-under ``plots/evaluate``.
+under ``plots/evaluate`` (error distributions, a sample, the paired differences).
 """
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ import argparse
 import logging
 from pathlib import Path
 
-from pipeline.evaluation import paired_summary, summarize, write_metrics
+from pipeline.evaluation import paired_errors, paired_summary, summarize, write_metrics
 from pipeline.io import atomic_write_text
 from pipeline.models.evaluate import Evaluated, by_sample, default_test_sets, evaluate, load_predictor
-from pipeline.models.report import paired_table, plot_errors, plot_prediction, results_table
+from pipeline.models.report import paired_table, plot_errors, plot_paired, plot_prediction, results_table
 from pipeline.params import load_params
 
 log = logging.getLogger("evaluate")
@@ -82,6 +82,13 @@ def main() -> None:
         shown = by_model.get(featured, [])
         if shown:
             plot_prediction(shown[0], featured, pictures / f"sample_{set_name}.png")
+            differences = {
+                other: paired_errors(by_sample(shown), by_sample(evaluated))[0]
+                for other, evaluated in by_model.items()
+                if other != featured
+            }
+            title = f"{set_name}: {featured} against each model, sample by sample"
+            plot_paired(differences, featured, title, pictures / f"paired_{set_name}.png")
 
 
 if __name__ == "__main__":

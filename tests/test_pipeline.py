@@ -112,6 +112,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     paired = json.loads((work / "metrics" / "evaluate" / "paired_pokenet.json").read_text())
     assert paired["sim_test"]["gru"]["overall"]["samples"] == 1  # sample by sample, the same one
     assert "| against | microwave |" in (work / "README.md").read_text()
+    assert (work / "plots" / "evaluate" / "paired_sim_test.png").stat().st_size > 10_000
     # Two runs that differ by their seed: dvc metrics diff shows the numbers that changed.
     _commit(work, "run 1")
     changed = _metrics_diff_after_seed(work, params, 1)

@@ -8,7 +8,7 @@ from pipeline.evaluation.metrics import (
     position_error_cm,
     state_error,
 )
-from pipeline.evaluation.paired import paired_summary
+from pipeline.evaluation.paired import paired_errors, paired_summary
 from pipeline.evaluation.summary import mean_ci, proportion_ci, summarize, write_metrics
 
 __all__ = [
@@ -17,6 +17,7 @@ __all__ = [
     "compare",
     "direction_error_deg",
     "mean_ci",
+    "paired_errors",
     "paired_summary",
     "position_error_cm",
     "proportion_ci",

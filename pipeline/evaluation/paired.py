@@ -48,13 +48,11 @@ def _block(pairs: list[tuple[dict[str, float], dict[str, float]]]) -> dict[str, 
     return block
 
 
-def paired_summary(
+def paired_errors(
     first: Mapping[str, SampleComparison], second: Mapping[str, SampleComparison]
-) -> dict[str, Any]:
-    """``first`` against ``second`` (each: sample id -> its comparison with the truth) on the
-    samples both hold with an axis 1: ``overall`` and ``per_category`` blocks giving, per
-    measure, the mean of first - second (negative: ``first`` is closer) with its CI, the share
-    of samples each is closer on, and the Wilcoxon p-value; ``unpaired`` counts the rest."""
+) -> tuple[dict[str, list[tuple[dict[str, float], dict[str, float]]]], int]:
+    """Per category, the (first, second) axis-1 errors of every sample both models hold with an
+    axis 1 (each: sample id -> its comparison with the truth), and how many samples are left."""
     by_category: dict[str, list[tuple[dict[str, float], dict[str, float]]]] = defaultdict(list)
     unpaired = len(set(first) ^ set(second))
     for sample_id in sorted(set(first) & set(second)):
@@ -63,9 +61,20 @@ def paired_summary(
             unpaired += 1
             continue
         by_category[first[sample_id].category].append((a, b))
+    return dict(sorted(by_category.items())), unpaired
+
+
+def paired_summary(
+    first: Mapping[str, SampleComparison], second: Mapping[str, SampleComparison]
+) -> dict[str, Any]:
+    """``first`` against ``second`` (``paired_errors``): ``overall`` and ``per_category``
+    blocks giving, per measure, the mean of first - second (negative: ``first`` is closer)
+    with its CI, the share of samples each is closer on, and the Wilcoxon p-value;
+    ``unpaired`` counts the samples left out."""
+    by_category, unpaired = paired_errors(first, second)
     every = [pair for pairs in by_category.values() for pair in pairs]
     return {
         "overall": _block(every),
-        "per_category": {name: _block(pairs) for name, pairs in sorted(by_category.items())},
+        "per_category": {name: _block(pairs) for name, pairs in by_category.items()},
         "unpaired": unpaired,
     }

@@ -106,6 +106,46 @@ def paired_table(paired: dict[str, dict[str, Any]], featured: str) -> str:
     return "\n".join(lines)
 
 
+def plot_paired(
+    paired: dict[str, dict[str, list[tuple[dict[str, float], dict[str, float]]]]],
+    featured: str,
+    title: str,
+    path: str | Path,
+) -> None:
+    """Per category, ``featured``'s axis-1 direction error minus each other model's, one dot a
+    sample (``pipeline.evaluation.paired_errors``: other model -> category -> error pairs), on
+    a symmetric log scale (differences run from hundredths of a degree to a quarter turn);
+    below zero ``featured`` is closer. The bar is the median."""
+    categories = sorted({c for by_category in paired.values() for c in by_category})
+    figure, axis = plt.subplots(figsize=(12, 4.2))
+    width = 0.8 / max(len(paired), 1)
+    jitter = np.random.default_rng(0)
+    for m, (other, by_category) in enumerate(paired.items()):
+        colour = plt.get_cmap("tab10")(m + 1)
+        for c, category in enumerate(categories):
+            pairs = by_category.get(category, [])
+            if not pairs:
+                continue
+            differences = np.array([a["direction_deg"] - b["direction_deg"] for a, b in pairs])
+            spot = c + (m - (len(paired) - 1) / 2) * width
+            spread = jitter.uniform(-0.35, 0.35, len(differences)) * width
+            axis.scatter(spot + spread, differences, s=6, color=colour, alpha=0.6, linewidths=0)
+            axis.plot([spot - 0.4 * width, spot + 0.4 * width], [np.median(differences)] * 2, color="k")
+        axis.plot([], [], "o", color=colour, label=f"{featured} - {other}")
+    axis.axhline(0.0, color="0.5", linewidth=0.8)
+    axis.set_yscale("symlog", linthresh=0.1)
+    axis.set_xticks(range(len(categories)), categories, rotation=20)
+    axis.set_ylabel("axis-1 direction error difference (°)")
+    axis.grid(axis="y", alpha=0.3)
+    axis.legend(fontsize=8)
+    figure.suptitle(title)
+    figure.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as temporary:
+        figure.savefig(temporary, format="png", dpi=110)
+    plt.close(figure)
+
+
 def plot_errors(results: dict[str, list[Evaluated]], title: str, path: str | Path) -> None:
     """Box plots of axis-1 direction and position errors per category, one box per model."""
     categories = sorted({r.category for rs in results.values() for r in rs})

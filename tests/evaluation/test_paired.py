@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -59,3 +61,17 @@ def test_the_tables_show_the_differences_per_category() -> None:
     assert "| fridge | gru | 6 | -3.40 ± " in table and "| 1.00 / 0.00 |" in table
     section = "\n".join(paired_section(paired, "pokenet", "sim_test"))
     assert "| against | fridge |" in section and "| gru | -3.40° · 1.00 · p 0.031 |" in section
+
+
+def test_the_picture_shows_every_category_of_the_pairs(tmp_path: Path) -> None:
+    from pipeline.evaluation import paired_errors
+    from pipeline.models.report import plot_paired
+
+    first = {f"s{i}": _sample("fridge" if i % 2 else "box", 0.1 * i) for i in range(12)}
+    second = {f"s{i}": _sample("fridge" if i % 2 else "box", 80.0 - i) for i in range(12)}
+    by_category, unpaired = paired_errors(first, second)
+    assert list(by_category) == ["box", "fridge"] and unpaired == 0
+    assert len(by_category["box"]) == 6
+    picture = tmp_path / "paired.png"
+    plot_paired({"gru": by_category, "screwnet": paired_errors(second, first)[0]}, "pokenet", "t", picture)
+    assert picture.stat().st_size > 10_000
