@@ -28,8 +28,11 @@ def _lead(measure: dict[str, Any]) -> str:
 
 
 def paired_section(paired: dict[str, Any], featured: str, set_name: str) -> list[str]:
-    """Markdown lines: ``featured`` against each other model on ``set_name``, per category."""
+    """Markdown lines: ``featured`` against each other model on ``set_name``, per category
+    (none when the set was not evaluated or had no other model)."""
     by_other = paired.get(set_name, {})
+    if not by_other:
+        return []
     categories = sorted({c for summary in by_other.values() for c in summary["per_category"]})
     lines = [
         f"Sample by sample, `{featured}` against each model on {set_name} "
@@ -68,8 +71,9 @@ def results_section(
     ]
     for model, by_set in evaluated.items():
         lines.append(f"| {model} | " + " | ".join(_pair(by_set.get(name)) for name in sets) + " |")
-    if paired:
-        lines += ["", *paired_section(*paired)]
+    section = paired_section(*paired) if paired else []
+    if section:
+        lines += ["", *section]
     if planned:
         categories = sorted(planned["true"]["success_by_category"])
         lines += [
