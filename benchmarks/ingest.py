@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 
 from pipeline.geometry import make_transform
@@ -91,11 +92,10 @@ def bare_read(path: Path, fmt: str) -> float:
     return time.perf_counter() - start
 
 
-def parquet_write(frames: Path, work: Path, compression: str) -> float:
-    """Seconds for pyarrow alone to write the frame table under ``frames`` again (read into memory
-    first, not timed) to a new file with the same codec and row groups: what an ingest that
-    read and decoded nothing would take."""
-    table = pq.read_table(sorted(frames.rglob("*.parquet")))
+def parquet_write(table: pa.Table, work: Path, compression: str) -> float:
+    """Seconds for pyarrow alone to write ``table`` (an ingest's frame table, in memory) to a new
+    file with the same codec and row groups: what an ingest that read and decoded nothing
+    would take."""
     target = work / "parquet_write.parquet"
     start = time.perf_counter()
     pq.write_table(
@@ -146,8 +146,9 @@ def benchmark(frames_short: int, width: int, height: int, compression: str, work
         # each ingest writes a new frame table where the last one's was.
         bare = megabytes / min(bare_read(path, fmt) for _ in range(REPEATS + 1))
         full = megabytes / min(ingest(path, work / f"frames_{fmt}", compression) for _ in range(REPEATS + 1))
-        table_dir = work / f"frames_{fmt}"
-        write = megabytes / min(parquet_write(table_dir, work, compression) for _ in range(REPEATS + 1))
+        table = pq.read_table(sorted((work / f"frames_{fmt}").rglob("*.parquet")))
+        write = megabytes / min(parquet_write(table, work, compression) for _ in range(REPEATS + 1))
+        del table
         ratios.append(full / bare)
         ceilings.append(min(1.0, write / bare))
         print(

@@ -16,7 +16,7 @@ import argparse
 import logging
 from pathlib import Path
 
-from pipeline.evaluation import paired_errors, paired_summary, summarize, write_metrics
+from pipeline.evaluation import paired_errors, summarize, summarize_pairs, write_metrics
 from pipeline.io import atomic_write_text
 from pipeline.models.evaluate import Evaluated, by_sample, default_test_sets, evaluate, load_predictor
 from pipeline.models.report import paired_table, plot_errors, plot_paired, plot_prediction, results_table
@@ -55,14 +55,19 @@ def main() -> None:
             )
         write_metrics(metrics[name], Path(params["metrics"]) / f"{name}.json")
     featured = params["featured"]
-    paired = {
+    # Per set, the featured model's errors against each other model's, sample by sample.
+    pairs = {
         set_name: {
-            other: paired_summary(by_sample(by_model[featured]), by_sample(evaluated))
+            other: paired_errors(by_sample(by_model[featured]), by_sample(evaluated))
             for other, evaluated in by_model.items()
             if other != featured
         }
         for set_name, by_model in results.items()
         if by_model.get(featured)
+    }
+    paired = {
+        set_name: {other: summarize_pairs(*found) for other, found in by_other.items()}
+        for set_name, by_other in pairs.items()
     }
     write_metrics(paired, Path(params["metrics"]) / f"paired_{featured}.json")
     table = results_table(metrics, [s.name for s in sets])
@@ -82,11 +87,7 @@ def main() -> None:
         shown = by_model.get(featured, [])
         if shown:
             plot_prediction(shown[0], featured, pictures / f"sample_{set_name}.png")
-            differences = {
-                other: paired_errors(by_sample(shown), by_sample(evaluated))[0]
-                for other, evaluated in by_model.items()
-                if other != featured
-            }
+            differences = {other: found[0] for other, found in pairs[set_name].items()}
             title = f"{set_name}: {featured} against each model, sample by sample"
             plot_paired(differences, featured, title, pictures / f"paired_{set_name}.png")
 

@@ -8,7 +8,7 @@ from pipeline.evaluation.metrics import (
     position_error_cm,
     state_error,
 )
-from pipeline.evaluation.paired import paired_errors, paired_summary
+from pipeline.evaluation.paired import paired_errors, paired_summary, summarize_pairs
 from pipeline.evaluation.summary import mean_ci, proportion_ci, summarize, write_metrics
 
 __all__ = [
@@ -23,5 +23,6 @@ __all__ = [
     "proportion_ci",
     "state_error",
     "summarize",
+    "summarize_pairs",
     "write_metrics",
 ]

@@ -23,6 +23,10 @@ from pipeline.evaluation.summary import mean_ci
 MEASURES = ("direction_deg", "position_cm")
 
 
+#: Per category, the (first, second) axis-1 errors of each paired sample (``paired_errors``).
+PairedErrors = dict[str, list[tuple[dict[str, float], dict[str, float]]]]
+
+
 def _axis_one(sample: SampleComparison) -> dict[str, float] | None:
     joint = next((j for j in sample.joints if j.slot == 1), None)
     return None if joint is None else {name: float(getattr(joint, name)) for name in MEASURES}
@@ -50,7 +54,7 @@ def _block(pairs: list[tuple[dict[str, float], dict[str, float]]]) -> dict[str, 
 
 def paired_errors(
     first: Mapping[str, SampleComparison], second: Mapping[str, SampleComparison]
-) -> tuple[dict[str, list[tuple[dict[str, float], dict[str, float]]]], int]:
+) -> tuple[PairedErrors, int]:
     """Per category, the (first, second) axis-1 errors of every sample both models hold with an
     axis 1 (each: sample id -> its comparison with the truth), and how many samples are left."""
     by_category: dict[str, list[tuple[dict[str, float], dict[str, float]]]] = defaultdict(list)
@@ -64,17 +68,20 @@ def paired_errors(
     return dict(sorted(by_category.items())), unpaired
 
 
-def paired_summary(
-    first: Mapping[str, SampleComparison], second: Mapping[str, SampleComparison]
-) -> dict[str, Any]:
-    """``first`` against ``second`` (``paired_errors``): ``overall`` and ``per_category``
-    blocks giving, per measure, the mean of first - second (negative: ``first`` is closer)
-    with its CI, the share of samples each is closer on, and the Wilcoxon p-value;
-    ``unpaired`` counts the samples left out."""
-    by_category, unpaired = paired_errors(first, second)
+def summarize_pairs(by_category: PairedErrors, unpaired: int = 0) -> dict[str, Any]:
+    """``overall`` and ``per_category`` blocks giving, per measure, the mean of first - second
+    (negative: the first model is closer) with its CI, the share of samples each is closer on,
+    and the Wilcoxon p-value; ``unpaired`` counts the samples left out."""
     every = [pair for pairs in by_category.values() for pair in pairs]
     return {
         "overall": _block(every),
         "per_category": {name: _block(pairs) for name, pairs in by_category.items()},
         "unpaired": unpaired,
     }
+
+
+def paired_summary(
+    first: Mapping[str, SampleComparison], second: Mapping[str, SampleComparison]
+) -> dict[str, Any]:
+    """``first`` against ``second``: ``summarize_pairs`` of their ``paired_errors``."""
+    return summarize_pairs(*paired_errors(first, second))

@@ -11,10 +11,21 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from pipeline.evaluation.paired import PairedErrors
 from pipeline.io import atomic_path
 from pipeline.models.evaluate import Evaluated
 from pipeline.oksm import OKSM
 from pipeline.sim.pictures import project
+
+
+def _save(figure: Any, title: str, path: str | Path) -> None:
+    """Title ``figure``, write it to ``path`` as a PNG (atomically: a whole picture or the old
+    one), and close it."""
+    figure.suptitle(title)
+    figure.tight_layout()
+    with atomic_path(path) as temporary:  # makes the folder too
+        figure.savefig(temporary, format="png", dpi=110)
+    plt.close(figure)
 
 
 def _cell(block: dict[str, Any] | None, digits: int = 1) -> str:
@@ -107,7 +118,7 @@ def paired_table(paired: dict[str, dict[str, Any]], featured: str) -> str:
 
 
 def plot_paired(
-    paired: dict[str, dict[str, list[tuple[dict[str, float], dict[str, float]]]]],
+    paired: dict[str, PairedErrors],
     featured: str,
     title: str,
     path: str | Path,
@@ -138,12 +149,7 @@ def plot_paired(
     axis.set_ylabel("axis-1 direction error difference (°)")
     axis.grid(axis="y", alpha=0.3)
     axis.legend(fontsize=8)
-    figure.suptitle(title)
-    figure.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as temporary:
-        figure.savefig(temporary, format="png", dpi=110)
-    plt.close(figure)
+    _save(figure, title, path)
 
 
 def plot_errors(results: dict[str, list[Evaluated]], title: str, path: str | Path) -> None:
@@ -176,11 +182,7 @@ def plot_errors(results: dict[str, list[Evaluated]], title: str, path: str | Pat
         axis.set_xticks(range(len(categories)), categories, rotation=20)
         axis.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=8)
-    figure.suptitle(title)
-    figure.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
+    _save(figure, title, path)
 
 
 def _axes(axis: Any, K: np.ndarray, oksm: OKSM, length: float, style: str, label: str) -> None:
@@ -219,12 +221,7 @@ def plot_oksm(
         axis.set_title(f"frame {frame}", fontsize=9)
         axis.axis("off")
     axes[1].legend(fontsize=7, loc="lower right")
-    figure.suptitle(title)
-    figure.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path) as temporary:
-        figure.savefig(temporary, format="png", dpi=110)
-    plt.close(figure)
+    _save(figure, title, path)
 
 
 def plot_prediction(sample: Evaluated, model: str, path: str | Path) -> None:
