@@ -77,8 +77,11 @@ ingest:
   cameras: null                # null: found by message type; else [{image, depth, info}, {...}]
   pair_tolerance_ms: 10.0      # largest stamp gap between the cameras' frames of a pair
   strict: false                # true: a refused session fails the stage
-  compression: lz4             # Parquet codec of the frame tables: lz4, zstd (smaller, slower) or none (ingest
-                               #   about twice as fast, tables 11 % bigger: benchmarks/ingest.py)
+  compression: {default: lz4, rgb: none}  # Parquet codecs of the frame tables: one codec (lz4, zstd,
+                               #   snappy, none) or one per column, default for the rest. The colour images raw:
+                               #   lz4 saves 5 % of the recorder's at most of its cost; without it the stage ingests
+                               #   at 558 against 330 MB/s for 4.6 % bigger tables (README, "Recordings"); zstd:
+                               #   28 % smaller than lz4, 1.7x slower; none: 2.2-2.6x faster, 14 % bigger
   output: data/frames
   metrics: metrics/ingest.json
 

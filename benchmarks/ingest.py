@@ -1,15 +1,19 @@
 """Ingest throughput against bare reading of the same logs, and memory against recording length.
 
-    python benchmarks/ingest.py [--frames 60] [--width 640 --height 480] [--compression lz4]
+    python benchmarks/ingest.py [--frames 60] [--width 640 --height 480]
+        [--compression lz4,rgb=none] [--sessions data/raw/sim ...]
 
-Writes synthetic stereo RGB-D recordings in the four formats (textured images, depth in mm),
-then for each: reads every message's raw bytes with the bare reader (rosbags AnyReader, or
-mcap for plain MCAP) and runs the full ingest (decode, pairing, frame-table Parquet write),
-printing MB of log per second (the fastest of a few warm passes) and their ratio (goal >=
-0.5). Beside them, the ceiling of that ratio on this machine: pyarrow alone writing the
-decoded frames (the ingest's own table, held in memory) with the same codec, against the bare
-read; the ingest reads, decodes and pairs besides. Then the peak RSS of ingesting a
-recording ten times longer against the short one (goal <= 1.2x), each in a fresh process.
+Writes synthetic stereo RGB-D recordings in the four formats (textured images, depth in mm).
+For each, and for the demonstration of every session under ``--sessions`` (by default the
+recorder's in ``data/raw/sim`` when there: rendered content, which codecs treat otherwise
+than the synthetic images), it reads every message's raw bytes with the bare reader (rosbags
+AnyReader, or mcap for plain MCAP) and runs the full ingest (decode, pairing, frame-table
+Parquet write), printing MB of log per second (the fastest of a few warm passes) and their
+ratio (goal >= 0.5). Beside them, the ceiling of that ratio on this machine: pyarrow alone
+writing the decoded frames (the ingest's own table, held in memory) with the same codecs,
+against the bare read; the ingest reads, decodes and pairs besides. Then the peak RSS of
+ingesting a recording ten times longer against the short one (goal <= 1.2x), each in a
+fresh process.
 """
 
 from __future__ import annotations
@@ -28,8 +32,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from pipeline.geometry import make_transform
-from pipeline.recordings.frames import FRAME_COMPRESSION, FRAME_ROW_GROUP_ROWS
+from pipeline.recordings.frames import FRAME_COMPRESSION, FRAME_COMPRESSION_LEVEL, FRAME_ROW_GROUP_ROWS
+from pipeline.recordings.sessions import find_sessions
 from pipeline.recordings.writers import FORMATS, SUFFIX, RecordingWriter
+from pipeline.shards.codecs import Compression, column_codecs, column_levels, describe, parse_compression
 
 RATIO_GOAL, MEMORY_GOAL = 0.5, 1.2
 #: Timed passes of each reading (after an untimed one); the fastest counts.
@@ -92,18 +98,19 @@ def bare_read(path: Path, fmt: str) -> float:
     return time.perf_counter() - start
 
 
-def parquet_write(table: pa.Table, work: Path, compression: str) -> float:
+def parquet_write(table: pa.Table, work: Path, compression: Compression) -> float:
     """Seconds for pyarrow alone to write ``table`` (an ingest's frame table, in memory) to a new
     file with the same codec and row groups: what an ingest that read and decoded nothing
     would take."""
     target = work / "parquet_write.parquet"
+    codecs = column_codecs(compression, table.schema)
     start = time.perf_counter()
     pq.write_table(
         table,
         target,
         row_group_size=FRAME_ROW_GROUP_ROWS,
-        compression=compression,
-        compression_level=1 if compression == "zstd" else None,
+        compression=codecs,
+        compression_level=column_levels(codecs, FRAME_COMPRESSION_LEVEL),
         use_dictionary=False,
         write_statistics=False,
     )
@@ -112,7 +119,7 @@ def parquet_write(table: pa.Table, work: Path, compression: str) -> float:
     return seconds
 
 
-def ingest(path: Path, out: Path, compression: str = FRAME_COMPRESSION) -> float:
+def ingest(path: Path, out: Path, compression: Compression = FRAME_COMPRESSION) -> float:
     """Seconds for the full ingest of ``path`` into a frame table under ``out``. The last pass's
     table is removed first, untimed, as DVC removes a stage's outputs before it runs it."""
     from pipeline.recordings.formats import Recording
@@ -129,42 +136,71 @@ def ingest(path: Path, out: Path, compression: str = FRAME_COMPRESSION) -> float
     return time.perf_counter() - start
 
 
-def benchmark(frames_short: int, width: int, height: int, compression: str, work: Path) -> None:
-    """Print the throughput table and the memory ratio, writing the logs under ``work``."""
-    print(f"{frames_short} stereo frames at {width}x{height}, rgb8 + 16UC1 depth; frame table {compression}")
+def bare_format(path: Path) -> str:
+    """How ``bare_read`` reads a recording: a ROS 1 bag, a ROS 2 bag folder, or plain MCAP."""
+    return "ros1" if path.suffix == ".bag" else "ros2" if path.is_dir() else "mcap"
+
+
+def measure(label: str, path: Path, fmt: str, work: Path, compression: Compression) -> tuple[float, float]:
+    """Print one row (bare read, ingest and pyarrow alone, in MB of log per second); returns
+    the ingest/bare ratio and its ceiling."""
+    megabytes = size_of(path) / 1e6
+    # Best of REPEATS, after one untimed pass of each: the first ingest would otherwise pay
+    # for importing pandas and the shard code (about 0.3 s), and the first read for a cold cache;
+    # each ingest writes a new frame table where the last one's was.
+    bare = megabytes / min(bare_read(path, fmt) for _ in range(REPEATS + 1))
+    full = megabytes / min(ingest(path, work / "frames", compression) for _ in range(REPEATS + 1))
+    table = pq.read_table(sorted((work / "frames").rglob("*.parquet")))
+    write = megabytes / min(parquet_write(table, work, compression) for _ in range(REPEATS + 1))
+    del table
+    shutil.rmtree(work / "frames")
+    ceiling = min(1.0, write / bare)
     print(
-        f"{'format':<13} {'MB':>6} {'bare MB/s':>10} {'ingest MB/s':>12} {'ratio':>6} "
+        f"{label:<28} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f} "
+        f"{write:13.0f} {ceiling:8.2f}"
+    )
+    return full / bare, ceiling
+
+
+def benchmark(
+    frames_short: int,
+    width: int,
+    height: int,
+    compression: Compression,
+    sessions: list[str | Path],
+    work: Path,
+) -> None:
+    """Print the throughput table and the memory ratio, writing the logs under ``work``."""
+    print(
+        f"{frames_short} stereo frames at {width}x{height}, rgb8 + 16UC1 depth; frame table "
+        f"{describe(compression)}"
+    )
+    print(
+        f"{'recording':<28} {'MB':>6} {'bare MB/s':>10} {'ingest MB/s':>12} {'ratio':>6} "
         f"{'Parquet MB/s':>13} {'ceiling':>8}"
     )
     ratios, ceilings = [], []
     for fmt in FORMATS:
         path = work / f"demo_{fmt}{SUFFIX[fmt]}"
         write_recording(path, fmt, frames_short, width, height)
-        megabytes = size_of(path) / 1e6
-        # Best of REPEATS, after one untimed pass of each: the first ingest would otherwise pay
-        # for importing pandas and the shard code (about 0.3 s), and the first read for a cold cache;
-        # each ingest writes a new frame table where the last one's was.
-        bare = megabytes / min(bare_read(path, fmt) for _ in range(REPEATS + 1))
-        full = megabytes / min(ingest(path, work / f"frames_{fmt}", compression) for _ in range(REPEATS + 1))
-        table = pq.read_table(sorted((work / f"frames_{fmt}").rglob("*.parquet")))
-        write = megabytes / min(parquet_write(table, work, compression) for _ in range(REPEATS + 1))
-        del table
-        ratios.append(full / bare)
-        ceilings.append(min(1.0, write / bare))
-        print(
-            f"{fmt:<13} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f} "
-            f"{write:13.0f} {ceilings[-1]:8.2f}"
-        )
+        ratio, ceiling = measure(f"synthetic {fmt}", path, fmt, work, compression)
+        ratios.append(ratio)
+        ceilings.append(ceiling)
+        shutil.rmtree(path) if path.is_dir() else path.unlink()
+    for session in find_sessions(sessions) if sessions else []:
+        ratio, ceiling = measure(session.name, session.demo, bare_format(session.demo), work, compression)
+        ratios.append(ratio)
+        ceilings.append(ceiling)
     print(
-        f"ingest/bare ratio: worst {min(ratios):.2f} (goal >= {RATIO_GOAL}); pyarrow writing the "
-        f"decoded frames alone reaches {min(ceilings):.2f} at worst on this machine"
+        f"ingest/bare ratio: worst {min(ratios):.2f}, best {max(ratios):.2f} (goal >= {RATIO_GOAL}); "
+        f"pyarrow writing the decoded frames alone reaches {min(ceilings):.2f} at worst on this machine"
     )
-    peaks = []
+    peaks, codec = [], json.dumps(compression)
     for frames in (frames_short, 10 * frames_short):
         path = work / f"memory_{frames}.mcap"
         write_recording(path, "mcap", frames, width, height)
         result = subprocess.run(
-            [sys.executable, __file__, "--child", str(path), str(work / f"m{frames}"), compression],
+            [sys.executable, __file__, "--child", str(path), str(work / f"m{frames}"), codec],
             capture_output=True,
             text=True,
             check=True,
@@ -196,18 +232,27 @@ def main() -> None:
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument(
         "--compression",
+        type=parse_compression,
         default=FRAME_COMPRESSION,
-        choices=["lz4", "zstd", "snappy", "none"],
-        help="frame table codec",
+        help="frame table codec (lz4, zstd, snappy, none), or per column: lz4,rgb=none (the default)",
+    )
+    default_sessions = [Path("data/raw/sim")] if Path("data/raw/sim").is_dir() else []
+    parser.add_argument(
+        "--sessions",
+        nargs="*",
+        type=Path,
+        default=default_sessions,
+        help="session folders whose demonstrations are measured too (default: data/raw/sim if present)",
     )
     parser.add_argument("--child", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        ingest(Path(args.child[0]), Path(args.child[1]), args.child[2])
+        ingest(Path(args.child[0]), Path(args.child[1]), json.loads(args.child[2]))
         print(json.dumps({"peak_rss_mb": peak_rss_mb()}))
         return
     with tempfile.TemporaryDirectory(prefix="oksm-ingest-bench-") as work:  # gigabytes of logs: removed after
-        benchmark(args.frames, args.width, args.height, args.compression, Path(work))
+        compression = args.compression if isinstance(args.compression, str) else dict(args.compression)
+        benchmark(args.frames, args.width, args.height, compression, args.sessions, Path(work))
 
 
 if __name__ == "__main__":

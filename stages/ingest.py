@@ -17,7 +17,7 @@ from pathlib import Path
 from pipeline.evaluation import write_metrics
 from pipeline.params import load_params
 from pipeline.recordings.formats import RecordingError
-from pipeline.recordings.frames import ingest_session
+from pipeline.recordings.frames import check_frame_compression, ingest_session
 from pipeline.recordings.ingest import CameraTopics, IngestConfig
 from pipeline.recordings.sessions import find_sessions
 from pipeline.shards.provenance import Provenance
@@ -36,6 +36,11 @@ def main() -> None:
         cameras=tuple(CameraTopics(**c) for c in cameras) if cameras else None,  # type: ignore[arg-type]
         pair_tolerance_ms=float(params["pair_tolerance_ms"]),
     )
+    compression = params["compression"]
+    try:
+        check_frame_compression(compression)
+    except ValueError as error:
+        raise SystemExit(f"{args.params}: ingest.{error}") from None
     output = Path(params["output"])
     shutil.rmtree(output, ignore_errors=True)
     output.mkdir(parents=True)
@@ -44,7 +49,7 @@ def main() -> None:
     for session in find_sessions(list(params["folders"])):
         provenance = Provenance.collect(params=params)
         try:
-            result = ingest_session(session, config, output, provenance, str(params["compression"]))
+            result = ingest_session(session, config, output, provenance, compression)
         except RecordingError as error:
             log.error("refused %s: %s", session.name, error)
             report[session.name] = {"error": str(error)}

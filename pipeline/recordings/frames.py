@@ -6,18 +6,23 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
-from types import TracebackType
+from types import MappingProxyType, TracebackType
 from typing import Any
 
 from pipeline.recordings.formats import Recording, RecordingError
 from pipeline.recordings.ingest import IngestConfig, ingest_recording
 from pipeline.recordings.sessions import Session
+from pipeline.shards.codecs import Compression, column_codecs
 from pipeline.shards.provenance import Provenance
+from pipeline.shards.schema import load_schema
 from pipeline.shards.writer import DatasetWriter
 
-#: Parquet codec of frame tables: lz4 writes images 1.5x faster than zstd-1 for 17 % more bytes
-#: (synthetic camera images); "none" is faster still and as big as the log.
-FRAME_COMPRESSION = "lz4"
+#: Parquet codecs of frame tables (``pipeline.shards.codecs``): lz4 but for the colour images,
+#: which lz4 shrinks by 5-6 % at most of its cost (the recorder's tables are written 1.5-1.8x
+#: faster for 4 % more bytes: ``benchmarks/ingest.py``); depth shrinks by a third.
+FRAME_COMPRESSION: Compression = MappingProxyType({"default": "lz4", "rgb": "none"})
+#: Compression level of the columns whose codec takes one (zstd: its fastest useful level).
+FRAME_COMPRESSION_LEVEL = 1
 #: Frames per Parquet row group: eight stereo VGA frames are about 25 MB, decoded.
 FRAME_ROW_GROUP_ROWS = 8
 
@@ -25,7 +30,9 @@ FRAME_ROW_GROUP_ROWS = 8
 class FrameDatasetWriter:
     """Writes a session's ``frame`` rows; its DatasetWriter opens at the first row, when the size is known."""
 
-    def __init__(self, root: Path, provenance: Provenance, compression: str = FRAME_COMPRESSION) -> None:
+    def __init__(
+        self, root: Path, provenance: Provenance, compression: Compression = FRAME_COMPRESSION
+    ) -> None:
         self.root, self.provenance, self.compression = root, provenance, compression
         self.writer: DatasetWriter | None = None
 
@@ -40,7 +47,7 @@ class FrameDatasetWriter:
                 self.provenance,
                 row_group_rows=FRAME_ROW_GROUP_ROWS,
                 compression=self.compression,
-                compression_level=1 if self.compression == "zstd" else None,
+                compression_level=FRAME_COMPRESSION_LEVEL,
             )
             self.writer.__enter__()
         self.writer.write_rows(split, [row], borrow=True)  # the ingest builds each row's arrays afresh
@@ -49,6 +56,11 @@ class FrameDatasetWriter:
         if self.writer is not None:
             tb: TracebackType | None = error.__traceback__ if error else None
             self.writer.__exit__(type(error) if error else None, error, tb)
+
+
+def check_frame_compression(compression: Compression) -> None:
+    """ValueError if ``compression`` names an unknown codec or a column ``frame`` lacks."""
+    column_codecs(compression, load_schema("frame").arrow({"height": 1, "width": 1}))
 
 
 def _writer(dataset: FrameDatasetWriter, split: str) -> Callable[[dict[str, Any]], None]:
@@ -60,7 +72,7 @@ def ingest_session(
     config: IngestConfig,
     root: Path,
     provenance: Provenance,
-    compression: str = FRAME_COMPRESSION,
+    compression: Compression = FRAME_COMPRESSION,
 ) -> dict[str, Any]:
     """Ingest ``session`` into ``root/<session name>``; returns its report (raises RecordingError)."""
     dataset = FrameDatasetWriter(root / session.name, provenance, compression)
@@ -89,4 +101,4 @@ def ingest_session(
     return {"recordings": reports, "bytes": size, "seconds": seconds, "mb_per_s": size / 1e6 / seconds}
 
 
-__all__ = ["RecordingError", "ingest_session"]
+__all__ = ["RecordingError", "check_frame_compression", "ingest_session"]

@@ -26,6 +26,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from pipeline.shards.card import dataset_card
+from pipeline.shards.codecs import Compression, column_codecs, column_levels
 from pipeline.shards.info import CARD_PATH, SHARD_TEMPLATE, STATS_PATH, DatasetInfo, SplitInfo
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.schema import META_PROVENANCE, field_shape, load_schema
@@ -34,8 +35,9 @@ from pipeline.shards.table import rows_to_table
 
 log = logging.getLogger(__name__)
 
-#: Default compression of shards; the benchmark compares against bare pyarrow with the same.
-COMPRESSION = "zstd"
+#: Default compression of shards (one codec, or per column: ``pipeline.shards.codecs``); the
+#: benchmark compares against bare pyarrow with the same.
+COMPRESSION: Compression = "zstd"
 #: Scalar columns whose min/max statistics are written, so that filters can skip row groups.
 INDEXED_COLUMNS = ("sample_id", "object_id", "category", "split", "recording_id", "frame_index")
 
@@ -52,7 +54,7 @@ class ShardWriter:
         *,
         target_shard_bytes: int = 256 << 20,
         row_group_rows: int = 64,
-        compression: str = COMPRESSION,
+        compression: Compression = COMPRESSION,
         compression_level: int | None = 3,
     ) -> None:
         self.root = Path(root)
@@ -62,7 +64,8 @@ class ShardWriter:
         )
         self.target_shard_bytes = target_shard_bytes
         self.row_group_rows = row_group_rows
-        self.compression, self.compression_level = compression, compression_level
+        self.codecs = column_codecs(compression, schema)  # checked here, before any row
+        self.levels = column_levels(self.codecs, compression_level)
         self.shards: list[Path] = []
         self.rows = 0
         self._queued = 0  # rows handed to the write thread (``rows`` counts those written)
@@ -129,8 +132,8 @@ class ShardWriter:
         self._writer = pq.ParquetWriter(
             self._temporary,
             self.schema,
-            compression=self.compression,
-            compression_level=self.compression_level if self.compression != "none" else None,
+            compression=self.codecs,
+            compression_level=self.levels,
             write_statistics=indexed or False,
             # Dictionaries only where values repeat (strings); on arrays they cost time for nothing.
             use_dictionary=[f.name for f in self.schema if pa.types.is_string(f.type)] or False,
@@ -198,7 +201,7 @@ class DatasetWriter:
         *,
         target_shard_bytes: int = 256 << 20,
         row_group_rows: int = 64,
-        compression: str = COMPRESSION,
+        compression: Compression = COMPRESSION,
         compression_level: int | None = 3,
     ) -> None:
         self.root = Path(root)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -125,3 +127,24 @@ def test_image_encodings_decode_and_unknown_ones_are_refused() -> None:
         colour_image(_Image("yuv422", bytes(8)))
     with pytest.raises(DecodeError, match="bytes"):
         colour_image(_Image("rgb8", bytes(5), step=6))
+
+
+def test_the_stage_refuses_an_unknown_frame_codec_before_touching_its_output(tmp_path: Path) -> None:
+    output = tmp_path / "frames"
+    output.mkdir()
+    (output / "kept.txt").write_text("from the last run")
+    params = tmp_path / "params.yaml"
+    params.write_text(
+        "ingest:\n"
+        f"  folders: [{tmp_path / 'raw'}]\n  cameras: null\n  pair_tolerance_ms: 10.0\n  strict: false\n"
+        f"  compression: {{default: lz4, rbg: none}}\n  output: {output}\n  metrics: {tmp_path / 'm.json'}\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "stages/ingest.py", "--params", str(params)],
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parents[2],
+    )
+    assert result.returncode != 0
+    assert str(params) in result.stderr and "no column rbg" in result.stderr
+    assert (output / "kept.txt").read_text() == "from the last run"
