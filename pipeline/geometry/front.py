@@ -4,13 +4,17 @@ Cabinets, fridges, microwaves, drawers and boxes are boxes: their visible vertic
 perpendicular to each other. The horizontal components of the surface normals (open3d, from
 the points' neighbourhoods) therefore cluster at four yaws 90° apart, which a circular mean of
 four times each normal's yaw finds without choosing a face first. Of the two faces turned
-towards the camera, the front is told by motion where it can be: the face along which the
-most frame-0 points move away during the demonstration (doors and drawers are on the front).
-Where the motion does not tell (a lid opens upwards), the face most directly facing the
-camera is taken: right while the camera stands within 45° of the front, a quarter turn off
-beyond, which the network then has to see through (boxes and laptops). A first frame without
-vertical faces (a closed laptop is a flat slab) leaves the faces to the middle or last frame,
-where an opened lid stands up.
+towards the camera:
+- where a lid opened (points new in the last frame rise above frame 0's top, which doors and
+  drawers never make), the front is the face whose normal the lid's normals share, so that
+  a lid's hinge comes out along the frame's y whichever side the camera saw the box from
+  (the face facing the camera most directly, taken before 2026-12-20, was a quarter turn off
+  beyond 45°: two-lid boxes came out with their hinges along x or y by viewpoint);
+- else motion tells where it can: the face along which the most frame-0 points move away
+  during the demonstration (doors and drawers are on the front);
+- else the face most directly facing the camera is taken.
+A first frame without vertical faces (a closed laptop is a flat slab) leaves the faces to
+the middle or last frame, where the opened lid stands up.
 """
 
 from __future__ import annotations
@@ -61,13 +65,21 @@ def _front(
     first = _finite(clouds[0])
     # The middle and last frames: the joints open one after another and stay open.
     later = [len(clouds) // 2, len(clouds) - 1] if len(clouds) > 1 else []
+    last = _finite(clouds[-1])
     faces = _faces(first, neighbours, max_tilt)
     if faces is None:
         found = (_faces(_finite(clouds[index]), neighbours, max_tilt) for index in dict.fromkeys(later))
-        return next((nearest for nearest, _, _ in filter(None, found)), None)
+        faces = next(filter(None, found), None)
+        if faces is None:
+            return None
+        lid = _lid_face(first, last, faces[0], faces[1], neighbours, moved_share)
+        return faces[0] if lid is None else lid
     nearest, beside, normals = faces
     if not later:
         return nearest
+    lid = _lid_face(first, last, nearest, beside, neighbours, moved_share)
+    if lid is not None:
+        return lid
     moved = _moved(first, clouds[later], moved_share)
     along = [
         int((moved & (np.abs(normals[:, :2] @ [math.cos(c), math.sin(c)]) > 0.9)).sum())
@@ -115,6 +127,29 @@ def sequence_front_yaw(points: ArrayLike, world_from_camera: ArrayLike | None) -
     gravity = gravity_frame(world_from_camera)
     found = front_yaw(np.asarray(points, np.float64) @ gravity.T)
     return math.nan if found is None else found
+
+
+def _lid_face(
+    first: Array, last: Array, nearest: float, beside: float, neighbours: int, share: float
+) -> float | None:
+    """Where a lid opened (points new in ``last``, no point of ``first`` within ``share`` of
+    the radius, rise above ``first``'s top: a door or a drawer moves within the object's
+    height), the one of two face yaws along which those new points' normals point
+    horizontally (``nearest`` on a tie); None where no lid opened."""
+    if len(first) == 0 or len(last) < neighbours:
+        return None
+    radius = float(np.linalg.norm(first - first.mean(axis=0), axis=1).max())
+    new = cKDTree(first).query(last)[0] > share * radius
+    above = new & (last[:, 2] > first[:, 2].max() + share * radius)
+    if above.sum() < neighbours:
+        return None
+    surface = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(last))
+    surface.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(neighbours))
+    flat = np.asarray(surface.normals)[new, :2]
+    length = np.linalg.norm(flat, axis=1)
+    flat = flat[length > 0.3] / length[length > 0.3, None]  # a lid opened by 18° or more
+    along = [int((np.abs(flat @ [math.cos(c), math.sin(c)]) > 0.9).sum()) for c in (nearest, beside)]
+    return beside if along[1] > along[0] else nearest
 
 
 def _moved(first: Array, later: Array, share: float) -> NDArray[np.bool_]:

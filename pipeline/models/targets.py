@@ -2,8 +2,9 @@
 
 Input normalisation (documented choice): every sequence is turned into the object's own
 frame as far as the clouds tell it: z up (gravity), x the outward normal of the object's
-front (``geometry.front_yaw``: its faces from the surface normals, the front from where the
-parts move or else from the camera; estimated once when a row is written, its ``front_yaw``),
+front (``geometry.front_yaw``: its faces from the surface normals, the front from an opened
+lid's normal, else from where the parts move, else from the camera; estimated once when a
+row is written, its ``front_yaw``),
 centred on the centroid of its frame-0 points and scaled by their largest distance from it.
 Objects from a laptop to a fridge then fill the same unit ball, hinges are vertical and
 drawers slide along x whatever the camera's pose, which leaves the network the mechanism

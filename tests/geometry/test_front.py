@@ -64,8 +64,8 @@ def test_no_vertical_faces_gives_none() -> None:
     assert front_yaw(flat) is None
 
 
-def _laptop(front_yaw_deg: float, lid_deg: float, seed: int = 0) -> np.ndarray:
-    """Points of a 0.3 m laptop seen from 20° off its front (camera at the origin): the base's
+def _laptop(front_yaw_deg: float, lid_deg: float, seed: int = 0, view_deg: float = 20.0) -> np.ndarray:
+    """Points of a 0.3 m laptop seen from ``view_deg`` off its front (camera at the origin): the base's
     top and the lid hinged at the base's back edge, opened by ``lid_deg`` (0: closed, a flat
     slab; 90: upright, its inner face towards the front). Gravity-aligned frame, z up."""
     rng = np.random.default_rng(seed)
@@ -80,17 +80,69 @@ def _laptop(front_yaw_deg: float, lid_deg: float, seed: int = 0) -> np.ndarray:
         ],
         1,
     )
-    view = math.radians(20.0)
+    view = math.radians(view_deg)
     eye = 1.5 * np.array([math.cos(view), math.sin(view), 0.8])
     cloud = np.concatenate([base, lid]) - eye
     return cloud @ yaw_rotation(-math.radians(front_yaw_deg)).T
 
 
-def test_a_closed_laptop_takes_its_front_from_the_opened_lid() -> None:
+@pytest.mark.parametrize("view", [20.0, 60.0, -65.0])
+def test_a_closed_laptop_takes_its_front_from_the_opened_lid(view: float) -> None:
     """Frame 0 is a flat slab: no vertical face tells the front there, so a later frame's lid,
-    standing up, gives the faces, and the one towards the camera is the front."""
+    standing up, gives the faces, and the one its normal points along is the front, even
+    where the camera faces a side more directly."""
     front = 60.0
-    sequence = np.stack([_laptop(front, lid, seed=t) for t, lid in enumerate([0.0, 45.0, 95.0])])
+    sequence = np.stack(
+        [_laptop(front, lid, seed=t, view_deg=view) for t, lid in enumerate([0.0, 45.0, 95.0])]
+    )
     assert front_yaw(sequence[0]) is None
     assert _error_deg(front_yaw(sequence), front) < 3.0
     assert front_yaw(sequence[[0, 0, 0]]) is None  # never opened: nothing tells the faces
+
+
+def _lidded_box(
+    front_yaw_deg: float, camera_azimuth_deg: float, lid_deg: float, hinge: str, seed: int = 0
+) -> np.ndarray:
+    """Points of a 0.5 m box whose top is a lid hinged along its back edge (``hinge`` "y": the
+    edge along the object's y) or its left edge ("x"), opened by ``lid_deg``, seen as in
+    ``_cabinet`` from ``camera_azimuth_deg`` off the face at ``front_yaw_deg``. Its walls look alike."""
+    rng = np.random.default_rng(seed)
+    side = 0.5
+    u, v = rng.uniform(-side / 2, side / 2, (2, 1200))
+    half = np.full_like(u, side / 2)
+    walls = {
+        (1, 0): np.stack([half, u, v], 1),
+        (-1, 0): np.stack([-half, u, v], 1),
+        (0, 1): np.stack([u, half, v], 1),
+        (0, -1): np.stack([u, -half, v], 1),
+    }
+    view = math.radians(camera_azimuth_deg)
+    eye = 2.0 * np.array([math.cos(view), math.sin(view), 0.6])
+    visible = [points for (nx, ny), points in walls.items() if nx * eye[0] + ny * eye[1] > 0]
+    # The lid: the top square turned up about its hinge edge.
+    angle = math.radians(lid_deg)
+    across, along = u + side / 2, v  # distance from the hinge edge, position along it
+    lifted = np.stack([-side / 2 + across * math.cos(angle), along, side / 2 + across * math.sin(angle)], 1)
+    if hinge == "x":  # the same lid hinged along the left edge (y = +side/2), about x
+        lifted = np.stack([lifted[:, 1], -lifted[:, 0], lifted[:, 2]], 1)
+    cloud = np.concatenate([*visible, lifted]) - eye
+    return cloud @ yaw_rotation(-math.radians(front_yaw_deg)).T
+
+
+@pytest.mark.parametrize(
+    ("azimuth", "hinge"), [(20.0, "y"), (60.0, "y"), (-60.0, "y"), (20.0, "x"), (60.0, "x")]
+)
+def test_a_lid_puts_its_hinge_along_the_frames_y_whichever_side_the_camera_sees(
+    azimuth: float, hinge: str
+) -> None:
+    """A box's walls look alike and its lid moves upwards, so neither the faces nor the motion
+    on them tell a front; the opened lid's normal does, and the front is taken along it: the
+    hinge comes out perpendicular to the front (along the frame's y) from every side."""
+    front = 25.0
+    sequence = np.stack(
+        [_lidded_box(front, azimuth, lid, hinge, seed=t) for t, lid in enumerate([0.0, 40.0, 80.0])]
+    )
+    found = front_yaw(sequence)
+    assert found is not None
+    hinge_yaw = math.radians(front + (90.0 if hinge == "y" else 0.0))
+    assert abs(math.cos(found - hinge_yaw)) < math.sin(math.radians(3.0))
