@@ -186,7 +186,10 @@ def benchmark(
         ratio, ceiling = measure(f"synthetic {fmt}", path, fmt, work, compression)
         ratios.append(ratio)
         ceilings.append(ceiling)
-        shutil.rmtree(path) if path.is_dir() else path.unlink()
+        if path.is_dir():
+            shutil.rmtree(path)
+        else:
+            path.unlink()
     for session in find_sessions(sessions) if sessions else []:
         ratio, ceiling = measure(session.name, session.demo, bare_format(session.demo), work, compression)
         ratios.append(ratio)

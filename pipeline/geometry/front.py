@@ -134,8 +134,8 @@ def _lid_face(
 ) -> float | None:
     """Where a lid opened (points new in ``last``, no point of ``first`` within ``share`` of
     the radius, rise above ``first``'s top: a door or a drawer moves within the object's
-    height), the one of two face yaws along which those new points' normals point
-    horizontally (``nearest`` on a tie); None where no lid opened."""
+    height), the one of two face yaws along which the normals of those points above the top
+    point horizontally (``nearest`` on a tie); None where no lid opened."""
     if len(first) == 0 or len(last) < neighbours:
         return None
     radius = float(np.linalg.norm(first - first.mean(axis=0), axis=1).max())
@@ -145,7 +145,8 @@ def _lid_face(
         return None
     surface = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(last))
     surface.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(neighbours))
-    flat = np.asarray(surface.normals)[new, :2]
+    # Only the part above the top: below it an opened box shows its inner walls, along both faces.
+    flat = np.asarray(surface.normals)[above, :2]
     length = np.linalg.norm(flat, axis=1)
     flat = flat[length > 0.3] / length[length > 0.3, None]  # a lid opened by 18° or more
     along = [int((np.abs(flat @ [math.cos(c), math.sin(c)]) > 0.9).sum()) for c in (nearest, beside)]
