@@ -9,9 +9,11 @@ recorder's in ``data/raw/sim`` when there: rendered content, which codecs treat 
 than the synthetic images), it reads every message's raw bytes with the bare reader (rosbags
 AnyReader, or mcap for plain MCAP) and runs the full ingest (decode, pairing, frame-table
 Parquet write), printing MB of log per second (the fastest of a few warm passes) and their
-ratio (goal >= 0.5). Beside them, the ceiling of that ratio on this machine: pyarrow alone
-writing the decoded frames (the ingest's own table, held in memory) with the same codecs,
-against the bare read; the ingest reads, decodes and pairs besides. Then the peak RSS of
+ratio (goal >= 0.5). Beside them, two ceilings of that ratio on this machine, each against
+the bare read: pyarrow alone writing the decoded frames (the ingest's own table, held in
+memory) with the same codecs (the ingest reads, decodes and pairs besides), and a byte copy
+of the log's files, which decodes and encodes nothing (where it is near 0.5, no ingest that
+writes as many bytes as it reads can reach the goal). Then the peak RSS of
 ingesting a recording ten times longer against the short one (goal <= 1.2x), each in a
 fresh process.
 """
@@ -119,6 +121,20 @@ def parquet_write(table: pa.Table, work: Path, compression: Compression) -> floa
     return seconds
 
 
+def copy_log(path: Path, work: Path) -> float:
+    """Seconds to copy the log's files byte for byte (``shutil``, no decode, no Parquet): the
+    least any ingest that writes what it reads must spend, as a fraction of the bare read."""
+    target = work / "copied_log"
+    start = time.perf_counter()
+    if path.is_dir():
+        shutil.copytree(path, target)
+    else:
+        shutil.copyfile(path, target)
+    seconds = time.perf_counter() - start
+    shutil.rmtree(target) if target.is_dir() else target.unlink()
+    return seconds
+
+
 def ingest(path: Path, out: Path, compression: Compression = FRAME_COMPRESSION) -> float:
     """Seconds for the full ingest of ``path`` into a frame table under ``out``. The last pass's
     table is removed first, untimed, as DVC removes a stage's outputs before it runs it."""
@@ -141,9 +157,11 @@ def bare_format(path: Path) -> str:
     return "ros1" if path.suffix == ".bag" else "ros2" if path.is_dir() else "mcap"
 
 
-def measure(label: str, path: Path, fmt: str, work: Path, compression: Compression) -> tuple[float, float]:
-    """Print one row (bare read, ingest and pyarrow alone, in MB of log per second); returns
-    the ingest/bare ratio and its ceiling."""
+def measure(
+    label: str, path: Path, fmt: str, work: Path, compression: Compression
+) -> tuple[float, float, float]:
+    """Print one row (bare read, ingest, pyarrow alone and a byte copy of the log, in MB of log
+    per second); returns the ingest/bare ratio and its two ceilings."""
     megabytes = size_of(path) / 1e6
     # Best of REPEATS, after one untimed pass of each: the first ingest would otherwise pay
     # for importing pandas and the shard code (about 0.3 s), and the first read for a cold cache;
@@ -154,12 +172,12 @@ def measure(label: str, path: Path, fmt: str, work: Path, compression: Compressi
     write = megabytes / min(parquet_write(table, work, compression) for _ in range(REPEATS + 1))
     del table
     shutil.rmtree(work / "frames")
-    ceiling = min(1.0, write / bare)
+    copy = megabytes / min(copy_log(path, work) for _ in range(REPEATS + 1))
     print(
         f"{label:<28} {megabytes:6.0f} {bare:10.0f} {full:12.0f} {full / bare:6.2f} "
-        f"{write:13.0f} {ceiling:8.2f}"
+        f"{write:13.0f} {write / bare:8.2f} {copy:8.0f} {copy / bare:6.2f}"
     )
-    return full / bare, ceiling
+    return full / bare, write / bare, copy / bare
 
 
 def benchmark(
@@ -177,26 +195,31 @@ def benchmark(
     )
     print(
         f"{'recording':<28} {'MB':>6} {'bare MB/s':>10} {'ingest MB/s':>12} {'ratio':>6} "
-        f"{'Parquet MB/s':>13} {'ceiling':>8}"
+        f"{'Parquet MB/s':>13} {'ceiling':>8} {'copy MB/s':>8} {'ratio':>6}"
     )
-    ratios, ceilings = [], []
+    ratios, ceilings, copies = [], [], []
     for fmt in FORMATS:
         path = work / f"demo_{fmt}{SUFFIX[fmt]}"
         write_recording(path, fmt, frames_short, width, height)
-        ratio, ceiling = measure(f"synthetic {fmt}", path, fmt, work, compression)
+        ratio, ceiling, copy = measure(f"synthetic {fmt}", path, fmt, work, compression)
         ratios.append(ratio)
         ceilings.append(ceiling)
+        copies.append(copy)
         if path.is_dir():
             shutil.rmtree(path)
         else:
             path.unlink()
     for session in find_sessions(sessions) if sessions else []:
-        ratio, ceiling = measure(session.name, session.demo, bare_format(session.demo), work, compression)
+        ratio, ceiling, copy = measure(
+            session.name, session.demo, bare_format(session.demo), work, compression
+        )
         ratios.append(ratio)
         ceilings.append(ceiling)
+        copies.append(copy)
     print(
         f"ingest/bare ratio: worst {min(ratios):.2f}, best {max(ratios):.2f} (goal >= {RATIO_GOAL}); "
-        f"pyarrow writing the decoded frames alone reaches {min(ceilings):.2f} at worst on this machine"
+        f"pyarrow writing the decoded frames alone reaches {min(ceilings):.2f} at worst on this machine, "
+        f"and copying the log byte for byte {min(copies):.2f}"
     )
     peaks, codec = [], json.dumps(compression)
     for frames in (frames_short, 10 * frames_short):
