@@ -128,11 +128,13 @@ train:
                                #   first and before 5.0° / 6.6 cm, order 0.88)
     gru: [first]               # the ablation keeps Pokenet's inputs
     screwnet: [first]          # 5.7° on sim_test against 14.6° with both (drawers 8° against 68°), side by side
-  direction_shrink: 0.2        # Pokenet and the GRU: direction components under about this share of the length
+  direction_shrink: 0.3        # Pokenet and the GRU: direction components under about this share of the length
                                #   pulled smoothly to zero (networks.shrink_small_components), so that axes along the
                                #   object frame come out exact; 0 turns it off. Pokenet axis 1, sim_test and 300 fresh
-                               #   objects (2026-12-20): 0.2 1.21° / 4.15 cm and 1.20° / 4.39 cm, 0.1 1.16° / 4.80 and
-                               #   1.99° / 5.17 (README, Models); before the 2026-12-18 encoder 0.05 2.6°, 0 3.3°
+                               #   objects, with the refined front (2026-12-20): 0.3 0.27° / 3.8 cm and 0.26° / 4.1 cm,
+                               #   0.2 0.39° / 3.7 and 0.33° / 4.1; before the lid front 0.2 1.21° / 4.15 cm and 1.20° /
+                               #   4.39 cm, 0.1 1.16° / 4.80 and 1.99° / 5.17 (README, Models); before the 2026-12-18
+                               #   encoder 0.05 2.6°, 0 3.3°
   dropout: 0.0                 # Pokenet's transformer and the GRU between its layers (ScrewNet*'s LSTM has none);
                                #   0.1 until 2026-12-20. Three seeds each, every model at it, axis 1, sim_test /
                                #   300 fresh objects: Pokenet 0.93° / 4.27 cm and 1.35° / 4.58 cm, ahead of both

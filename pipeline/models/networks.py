@@ -44,7 +44,7 @@ MOTION_CUES = ("first", "before")
 
 
 #: Default ``direction_shrink`` of Pokenet's direction head (see ``shrink_small_components``).
-DIRECTION_SHRINK = 0.2
+DIRECTION_SHRINK = 0.3
 
 #: Default widths of the per-point MLP's layers (``PointNetEncoder``; ``train.encoder``); the
 #: last is the feature's.
