@@ -131,7 +131,8 @@ train:
   direction_shrink: 0.3        # Pokenet and the GRU: direction components under about this share of the length
                                #   pulled smoothly to zero (networks.shrink_small_components), so that axes along the
                                #   object frame come out exact; 0 turns it off. Pokenet axis 1, sim_test and 300 fresh
-                               #   objects, with the refined front (2026-12-20): 0.3 0.27° / 3.8 cm and 0.26° / 4.1 cm,
+                               #   objects, with the refined front (2026-12-20): 0.3 0.27° / 4.0 cm and 0.17° / 4.2 cm
+                               #   with the raw direction term (losses.py), 0.27° / 3.8 and 0.26° / 4.1 without it,
                                #   0.2 0.39° / 3.7 and 0.33° / 4.1; before the lid front 0.2 1.21° / 4.15 cm and 1.20° /
                                #   4.39 cm, 0.1 1.16° / 4.80 and 1.99° / 5.17 (README, Models); before the 2026-12-18
                                #   encoder 0.05 2.6°, 0 3.3°

@@ -4,6 +4,10 @@ Every λ is a param (default 1). All terms are means over present joints (mask =
 
 - direction: the angle between d̂ and ±d in radians (arccos |cos|: sign-invariant, and unlike
   1 - |cos| its gradient does not fade as the error grows), d̂ the predicted direction made unit;
+  where the head's output is shrunk (Pokenet and the GRU), the mean of that angle for the
+  shrunk and for the raw output: the shrink is flat near zero, so the raw output's small
+  components would otherwise go almost untrained and land off the frame's axes by chance
+  (raw off-axis share on sim_test's boxes 0.107 without, 0.026 with; reports/experiments.md);
 - position: distance from the true reference point to the predicted axis line (point-to-line,
   normalised units);
 - order: |predicted onset - true onset| (shares of the sequence);
@@ -48,6 +52,11 @@ class LossWeights:
     """Per-slot type cross-entropy."""
 
 
+def _angle(cosine: torch.Tensor) -> torch.Tensor:
+    """Sign-free angle (radians) of a cosine; clamped below 1, where arccos' slope is infinite."""
+    return torch.acos(cosine.abs().clamp(max=1.0 - 1e-6))
+
+
 def _masked(values: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     return (values * mask).sum() / mask.sum().clamp_min(1.0)
 
@@ -75,8 +84,12 @@ def loss_terms(prediction: Prediction, batch: Batch) -> dict[str, torch.Tensor]:
     type_error = functional.cross_entropy(
         prediction.type_logits.reshape(-1, 2), batch.types.reshape(-1), reduction="none"
     ).reshape(mask.shape)
+    direction = _angle(cosine)
+    if prediction.raw_directions is not None:
+        raw = prediction.raw_directions / prediction.raw_directions.norm(dim=-1, keepdim=True).clamp_min(1e-6)
+        direction = 0.5 * (direction + _angle((raw * batch.directions).sum(dim=-1)))
     terms.update(
-        direction=_masked(torch.acos(cosine.abs().clamp(max=1.0 - 1e-6)), mask),
+        direction=_masked(direction, mask),
         position=_masked(distance, mask),
         order=_masked((prediction.onsets - batch.onsets).abs(), mask),
         dof=functional.cross_entropy(prediction.dof_logits, batch.dof),

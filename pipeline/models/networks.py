@@ -36,6 +36,10 @@ class Prediction:
     """(B, K, T) screw rotation per frame, radians (ScrewNet only)."""
     translations: torch.Tensor | None = None
     """(B, K, T) screw translation per frame, normalised (ScrewNet only)."""
+    raw_directions: torch.Tensor | None = None
+    """(B, K, 3) the direction head's output before ``shrink_small_components`` (Pokenet and
+    the GRU), which the direction term also reads: the shrink's slope is near zero for small
+    components, so through ``directions`` alone the loss would barely train them."""
 
 
 #: Motion cues a point may carry (``with_motion``): its offset from the nearest point of frame 0
@@ -217,13 +221,15 @@ class Pokenet(nn.Module):
             encoded = encoded[0]
         h = self.trunk(encoded.mean(dim=1))
         K, T = self.slots, self.frames
+        raw = self.direction(h).reshape(B, K, 3)
         return Prediction(
             dof_logits=self.dof(h),
             type_logits=self.joint_type(h).reshape(B, K, 2),
-            directions=shrink_small_components(self.direction(h).reshape(B, K, 3), self.direction_shrink),
+            directions=shrink_small_components(raw, self.direction_shrink),
             positions=self.position(h).reshape(B, K, 3),
             states=self.state(h).reshape(B, K, T),
             onsets=torch.sigmoid(self.onset(h)),
+            raw_directions=raw,
         )
 
 

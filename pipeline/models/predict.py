@@ -61,6 +61,7 @@ def unmirror(prediction: Prediction) -> Prediction:
     return replace(
         prediction,
         directions=prediction.directions * mirror,
+        raw_directions=None if prediction.raw_directions is None else prediction.raw_directions * mirror,
         positions=prediction.positions * mirror,
         states=torch.where(revolute, -prediction.states, prediction.states),
         moments=None if prediction.moments is None else -prediction.moments * mirror,

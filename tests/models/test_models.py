@@ -108,6 +108,23 @@ def test_the_direction_term_ignores_the_axis_sign_and_the_states_follow_it() -> 
     assert float(loss_terms(replace(flipped, states=prediction.states), batch)["state"]) > 0.01
 
 
+def test_the_direction_term_also_reads_the_raw_output_under_the_shrink() -> None:
+    """The shrink flattens small components away, so an output off the axis by a little looks
+    exact through the shrunk direction alone: the term on the raw output still sees it."""
+    batch = make_batch(moving_rows(3))
+    exact = replace(random_prediction(3), directions=batch.directions.clone())
+    assert float(loss_terms(exact, batch)["direction"]) < 2e-3
+    noise = torch.randn(batch.directions.shape, generator=torch.Generator().manual_seed(0))
+    off = replace(exact, raw_directions=batch.directions + 0.1 * noise)
+    assert float(loss_terms(off, batch)["direction"]) > 0.02
+    for kind in ("pokenet", "gru"):
+        prediction = build_model(kind, T, direction_shrink=0.3)(batch.points)
+        assert prediction.raw_directions is not None
+        shrunk = shrink_small_components(prediction.raw_directions, 0.3)
+        torch.testing.assert_close(shrunk, prediction.directions)
+    assert build_model("screwnet", T)(batch.points).raw_directions is None
+
+
 def test_augmentation_turns_the_labels_with_the_points() -> None:
     batch = make_batch(moving_rows(2))
     turned = augment(
