@@ -36,7 +36,7 @@ Array = NDArray[np.float64]
 #: the normals within each of the estimate so far are averaged again, so that those of edges,
 #: corners, handles and noise, which lie between the faces, stop pulling it. The yaw of the
 #: true axes of the test split's laptops, drawers and boxes in the frame found (the labels'
-#: floor): means 0.53°, 0.32° and 0.17° before, 0.14°, 0.07° and 0.04° with every point.
+#: floor): means 0.53°, 0.32° and 0.17° before, 0.14°, 0.07° and 0.03° with every point.
 REFINE_WINDOWS_DEG = (8.0, 4.0, 2.0)
 
 
