@@ -76,6 +76,14 @@ def write_recording(path: Path, fmt: str, frames: int, width: int, height: int) 
                 )
 
 
+def remove(path: Path) -> None:
+    """Delete a log: a ROS 2 bag folder or a single file."""
+    if path.is_dir():
+        shutil.rmtree(path)
+    else:
+        path.unlink()
+
+
 def size_of(path: Path) -> int:
     return sum(p.stat().st_size for p in ([path] if path.is_file() else path.rglob("*")) if p.is_file())
 
@@ -131,7 +139,7 @@ def copy_log(path: Path, work: Path) -> float:
     else:
         shutil.copyfile(path, target)
     seconds = time.perf_counter() - start
-    shutil.rmtree(target) if target.is_dir() else target.unlink()
+    remove(target)
     return seconds
 
 
@@ -205,10 +213,7 @@ def benchmark(
         ratios.append(ratio)
         ceilings.append(ceiling)
         copies.append(copy)
-        if path.is_dir():
-            shutil.rmtree(path)
-        else:
-            path.unlink()
+        remove(path)
     for session in find_sessions(sessions) if sessions else []:
         ratio, ceiling, copy = measure(
             session.name, session.demo, bare_format(session.demo), work, compression

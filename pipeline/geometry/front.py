@@ -163,7 +163,7 @@ def _lid_face(
     point horizontally (``nearest`` on a tie); None where no lid opened."""
     if len(first) == 0 or len(last) < neighbours:
         return None
-    radius = float(np.linalg.norm(first - first.mean(axis=0), axis=1).max())
+    radius = _radius(first)
     new = cKDTree(first).query(last)[0] > share * radius
     above = new & (last[:, 2] > first[:, 2].max() + share * radius)
     if above.sum() < neighbours:
@@ -185,8 +185,13 @@ def _moved(first: Array, later: Array, share: float) -> NDArray[np.bool_]:
     for cloud in map(_finite, later):
         if len(cloud):
             gap = np.maximum(gap, cKDTree(cloud).query(first)[0])
-    radius = float(np.linalg.norm(first - first.mean(axis=0), axis=1).max())
+    radius = _radius(first)
     return gap > share * radius
+
+
+def _radius(cloud: Array) -> float:
+    """The largest distance of a point of ``cloud`` from its centroid: the scale of shares."""
+    return float(np.linalg.norm(cloud - cloud.mean(axis=0), axis=1).max())
 
 
 def yaw_rotation(yaw: float) -> Array:
