@@ -196,12 +196,13 @@ finetune:
   live: dvclive/finetune
 
 evaluate:
-  models:                      # name -> checkpoint, or "analytic" (joint fitting on the true segmentation)
-    pokenet: models/sim/pokenet/model.pt
-    pokenet_finetuned: models/real/pokenet/model.pt
+  models:                      # name -> checkpoint, or "analytic" (joint fitting on the true segmentation), or
+    pokenet: models/sim/pokenet/model.pt  # "frame_axes" (the true axes turned onto the object frame's axes:
+    pokenet_finetuned: models/real/pokenet/model.pt  # the floor under a model that is exact along them)
     gru: models/sim/gru/model.pt
     screwnet: models/sim/screwnet/model.pt
     analytic: analytic
+    frame_axes: frame_axes
   sim: data/shards/sim         # test split: sim_test, held_out and partnet sets
   real: data/shards/real       # test split: the recordings set
   held_out: [furniture]
@@ -248,7 +249,7 @@ readme:
   # The README's results section, regenerated from this run's metrics.
   readme: README.md
   evaluate: metrics/evaluate   # <model>.json of the evaluate stage
-  models: [pokenet, pokenet_finetuned, gru, screwnet, analytic]
+  models: [pokenet, pokenet_finetuned, gru, screwnet, analytic, frame_axes]
   sets: [sim_test, held_out, partnet, recordings]
   featured: pokenet            # the model set against each other one, per category (as evaluate.featured)
   paired_set: sim_test         #   on this test set (metrics/evaluate/paired_<featured>.json)

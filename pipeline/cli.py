@@ -189,7 +189,7 @@ def _predict(args: argparse.Namespace) -> int:
 
 def _evaluate(args: argparse.Namespace) -> int:
     from pipeline.evaluation import paired_summary, summarize, write_metrics
-    from pipeline.models.evaluate import Evaluated, TestSet, by_sample, evaluate, load_predictor
+    from pipeline.models.evaluate import REFERENCES, Evaluated, TestSet, by_sample, evaluate, load_predictor
     from pipeline.models.report import paired_table, results_table
     from pipeline.shards import ShardError
     from pipeline.shards.info import DatasetInfo
@@ -210,7 +210,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     )
     named = [spec.rpartition("=")[::2] for spec in args.models]
     names = [
-        name or (path if path == "analytic" else Path(path).parent.name or Path(path).stem)
+        name or (path if path in REFERENCES else Path(path).parent.name or Path(path).stem)
         for name, path in named
     ]
     if len(set(names)) < len(names):
@@ -297,7 +297,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="score models on any sequence dataset's split, with the evaluate stage's metrics; the "
         "first model is also set against each other one, sample by sample",
     )
-    score.add_argument("models", nargs="+", help="checkpoints (model.pt), or analytic; NAME=PATH names a row")
+    score.add_argument(
+        "models", nargs="+", help="checkpoints (model.pt), or analytic or frame_axes; NAME=PATH names a row"
+    )
     score.add_argument("--data", type=Path, required=True, help="a sequence dataset folder (shards + meta)")
     score.add_argument("--split", default="test")
     score.add_argument("--points", type=int, help="points per frame (default: as each model was trained)")

@@ -1,13 +1,14 @@
 """DVC stage evaluate: every model on every test set, with the paper's metrics.
 
-Reads params ``evaluate``; for each model (a checkpoint, or ``analytic``: the joint fitting
-on the true segmentation) and each test set (sim test, held-out categories, PartNet-Mobility,
-recordings), writes ``metrics/evaluate/<model>.json`` (per set: overall and per category,
-axis 1-3 direction and position errors with 95 % CIs, state errors, DoF / type / order
-accuracy; what ``dvc metrics diff`` compares), ``metrics/evaluate/paired_<featured>.json``
-(the featured model against each other one, sample by sample: ``pipeline.evaluation.paired``),
-``reports/results.md`` (the paper's table shape, then the paired differences), and pictures
-under ``plots/evaluate`` (error distributions, a sample, the paired differences).
+Reads params ``evaluate``; for each model (a checkpoint, or a reference: ``analytic``, the
+joint fitting on the true segmentation, or ``frame_axes``, the true axes on the object frame's)
+and each test set (sim test, held-out categories, PartNet-Mobility, recordings), writes
+``metrics/evaluate/<model>.json`` (per set: overall and per category, axis 1-3 direction and
+position errors with 95 % CIs, state errors, DoF / type / order accuracy; what ``dvc metrics
+diff`` compares), ``metrics/evaluate/paired_<featured>.json`` (the featured model against
+each other one, sample by sample: ``pipeline.evaluation.paired``), ``reports/results.md``
+(the paper's table shape, then the paired differences), and pictures under
+``plots/evaluate`` (error distributions, a sample, the paired differences).
 """
 
 from __future__ import annotations

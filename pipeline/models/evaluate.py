@@ -14,6 +14,7 @@ from torch import nn
 from pipeline.evaluation.metrics import SampleComparison, compare
 from pipeline.models.analytic import analytic_oksm
 from pipeline.models.card import DEFAULT_POINTS, trained_points
+from pipeline.models.frame_axes import frame_axes_oksm
 from pipeline.models.predict import predict
 from pipeline.models.targets import BATCH_COLUMNS
 from pipeline.models.train import load_checkpoint
@@ -24,6 +25,9 @@ from pipeline.shards.reader import open_dataset
 #: Columns evaluation reads: the model inputs, the ids and categories of the reports,
 #: ``point_link`` for the analytic reference and the camera for the pictures.
 COLUMNS = [*BATCH_COLUMNS, "sample_id", "object_id", "category", "source", "point_link", "camera_intrinsics"]
+#: Model sources that name a reference rather than a checkpoint: the joint fitting on the true
+#: segmentation (``analytic``) and the true axes on the object frame's (``frame_axes``).
+REFERENCES = ("analytic", "frame_axes")
 
 
 @dataclass(frozen=True)
@@ -57,11 +61,11 @@ class Evaluated:
 
 
 def load_predictor(source: str | Path, points: int | None = None) -> tuple[nn.Module | str, int]:
-    """The predictor a model source names (a checkpoint path, or ``"analytic"``) and the
+    """The predictor a model source names (a checkpoint path, or one of ``REFERENCES``) and the
     points per frame it should see: ``points`` when given, else as many as the checkpoint was
-    trained on (``DEFAULT_POINTS`` for the analytic fit). A broken checkpoint: ValueError."""
-    if str(source) == "analytic":
-        return "analytic", points or DEFAULT_POINTS
+    trained on (``DEFAULT_POINTS`` for a reference). A broken checkpoint: ValueError."""
+    if str(source) in REFERENCES:
+        return str(source), points or DEFAULT_POINTS
     model, card = load_checkpoint(source)
     return model, points or trained_points(card)
 
@@ -92,8 +96,9 @@ def evaluate(
     seed: int = 0,
     mirror: bool = False,
 ) -> list[Evaluated]:
-    """Predict every sample of ``test_set`` with a model, or with ``"analytic"`` (the fit on
-    the true segmentation), and compare each prediction with the truth (slot pairing); a model
+    """Predict every sample of ``test_set`` with a model, or with a reference (``"analytic"``:
+    the fit on the true segmentation; ``"frame_axes"``: the true axes turned onto the object
+    frame's), and compare each prediction with the truth (slot pairing); a model
     sees ``draws`` point subsets of each sample (each also mirrored with ``mirror``), its
     predictions combined (``predict``), drawn from a generator seeded with ``seed``."""
     results: list[Evaluated] = []
@@ -102,11 +107,25 @@ def evaluate(
         for start in range(0, len(group["sample_id"]), batch_size):
             rows = {k: v[start : start + batch_size] for k, v in group.items()}
             truths = [oksm_from_dict(o) for o in rows["oksm"]]
-            if isinstance(predictor, str):
+            if predictor == "analytic":
                 predicted = [
                     analytic_oksm(p.astype(np.float64), link, t.object_id, t.category, t.source)
                     for p, link, t in zip(rows["points"], rows["point_link"], truths, strict=True)
                 ]
+            elif predictor == "frame_axes":
+                predicted = [
+                    frame_axes_oksm(
+                        t,
+                        np.asarray(p, np.float64),
+                        None if pose is None else np.asarray(pose, np.float64).reshape(4, 4),
+                        None if yaw is None else float(yaw),
+                    )
+                    for t, p, pose, yaw in zip(
+                        truths, rows["points"], rows["camera_pose"], rows["front_yaw"], strict=True
+                    )
+                ]
+            elif isinstance(predictor, str):
+                raise ValueError(f"unknown reference {predictor!r} (known: {REFERENCES})")
             else:
                 predicted = predict(
                     predictor,
