@@ -196,9 +196,11 @@ finetune:
   live: dvclive/finetune
 
 evaluate:
-  models:                      # name -> checkpoint, or "analytic" (joint fitting on the true segmentation), or
-    pokenet: models/sim/pokenet/model.pt  # "frame_axes" (the true axes turned onto the object frame's axes:
-    pokenet_finetuned: models/real/pokenet/model.pt  # the floor under a model that is exact along them)
+  models:                      # name -> checkpoint, or a reference: "analytic" (joint fitting on the true
+                               #   segmentation) or "frame_axes" (the true axes turned onto the object frame's: the
+                               #   floor under a model exact along them)
+    pokenet: models/sim/pokenet/model.pt
+    pokenet_finetuned: models/real/pokenet/model.pt
     gru: models/sim/gru/model.pt
     screwnet: models/sim/screwnet/model.pt
     analytic: analytic

@@ -9,6 +9,15 @@ from typing import Any
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 
 
+def _degrees(value: float, sign: bool = False) -> str:
+    """Degrees to 0.1° from 1° up, else to two significant digits down to 0.0001° (0.27°,
+    0.040°, 0.0012°): errors and differences of a tenth of a degree and less, which models on
+    the frame's floor show, would otherwise all read 0.0°."""
+    size = abs(value)
+    digits = 1 if size >= 1.0 else 2 if size >= 0.1 else 3 if size >= 0.01 else 4
+    return f"{value:+.{digits}f}°" if sign else f"{value:.{digits}f}°"
+
+
 def _pair(summary: dict[str, Any] | None) -> str:
     if not summary:
         return "-"
@@ -17,14 +26,15 @@ def _pair(summary: dict[str, Any] | None) -> str:
     position = overall["position_cm"]["axis_1"]["mean"]
     if direction is None:
         return "-"
-    return f"{direction:.1f}° / {position:.1f} cm (n={overall['samples']})"
+    return f"{_degrees(direction)} / {position:.1f} cm (n={overall['samples']})"
 
 
 def _lead(measure: dict[str, Any]) -> str:
     difference, p = measure["mean_difference"]["mean"], measure["wilcoxon_p"]
     if difference is None:
         return "-"
-    return f"{difference:+.2f}° · {measure['first_closer']:.2f} · p {'-' if p is None else f'{p:.2g}'}"
+    closer, p_value = f"{measure['first_closer']:.2f}", "-" if p is None else f"{p:.2g}"
+    return f"{_degrees(difference, sign=True)} · {closer} · p {p_value}"
 
 
 def paired_section(paired: dict[str, Any], featured: str, set_name: str) -> list[str]:
