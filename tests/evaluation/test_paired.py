@@ -60,7 +60,7 @@ def test_the_tables_show_the_differences_per_category() -> None:
     table = paired_table(paired, "pokenet")
     assert "| fridge | gru | 6 | -3.40 ± " in table and "| 1.00 / 0.00 |" in table
     section = "\n".join(paired_section(paired, "pokenet", "sim_test"))
-    assert "| against | fridge |" in section and "| gru | -3.40° · 1.00 · p 0.031 |" in section
+    assert "| against | fridge |" in section and "| gru | -3.4° · 1.00 · p 0.031 |" in section
     assert paired_section(paired, "pokenet", "held_out") == []  # a set not evaluated: no table
 
 
