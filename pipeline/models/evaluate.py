@@ -107,25 +107,8 @@ def evaluate(
         for start in range(0, len(group["sample_id"]), batch_size):
             rows = {k: v[start : start + batch_size] for k, v in group.items()}
             truths = [oksm_from_dict(o) for o in rows["oksm"]]
-            if predictor == "analytic":
-                predicted = [
-                    analytic_oksm(p.astype(np.float64), link, t.object_id, t.category, t.source)
-                    for p, link, t in zip(rows["points"], rows["point_link"], truths, strict=True)
-                ]
-            elif predictor == "frame_axes":
-                predicted = [
-                    frame_axes_oksm(
-                        t,
-                        np.asarray(p, np.float64),
-                        None if pose is None else np.asarray(pose, np.float64).reshape(4, 4),
-                        None if yaw is None else float(yaw),
-                    )
-                    for t, p, pose, yaw in zip(
-                        truths, rows["points"], rows["camera_pose"], rows["front_yaw"], strict=True
-                    )
-                ]
-            elif isinstance(predictor, str):
-                raise ValueError(f"unknown reference {predictor!r} (known: {REFERENCES})")
+            if isinstance(predictor, str):
+                predicted = _reference(predictor, rows, truths)
             else:
                 predicted = predict(
                     predictor,
@@ -153,6 +136,28 @@ def evaluate(
                     )
                 )
     return results
+
+
+def _reference(name: str, rows: dict[str, Any], truths: list[OKSM]) -> list[OKSM]:
+    """The OKSMs reference ``name`` (one of ``REFERENCES``) gives for a batch of rows."""
+    if name == "analytic":
+        return [
+            analytic_oksm(p.astype(np.float64), link, t.object_id, t.category, t.source)
+            for p, link, t in zip(rows["points"], rows["point_link"], truths, strict=True)
+        ]
+    if name == "frame_axes":
+        return [
+            frame_axes_oksm(
+                t,
+                np.asarray(p, np.float64),
+                None if pose is None else np.asarray(pose, np.float64).reshape(4, 4),
+                None if yaw is None else float(yaw),
+            )
+            for t, p, pose, yaw in zip(
+                truths, rows["points"], rows["camera_pose"], rows["front_yaw"], strict=True
+            )
+        ]
+    raise ValueError(f"unknown reference {name!r} (known: {REFERENCES})")
 
 
 def by_sample(evaluated: list[Evaluated]) -> dict[str, SampleComparison]:
