@@ -5,7 +5,16 @@ stages:
     cmd: python stages/fit_tracks.py
     deps:
       - stages/fit_tracks.py
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
+      - pipeline/evaluation
       - pipeline/fitting
+      - pipeline/geometry
+      - pipeline/oksm
+      - pipeline/shards
       - ${fit_tracks.tracks_dir}
     params:
       - fit_tracks
@@ -21,11 +30,17 @@ stages:
     cmd: python stages/render_sim.py
     deps:
       - stages/render_sim.py
-      - pipeline/sim
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
       - pipeline/workers.py
+      - pipeline/evaluation
+      - pipeline/geometry
+      - pipeline/oksm
       - pipeline/shards
-      - pipeline/geometry/front.py
-      - pipeline/geometry/transforms.py
+      - pipeline/sim
       - schemas/sequence.v2.json
       - schemas/oksm.v1.json
       - ${render_sim.partnet_dirs[0]}
@@ -43,10 +58,19 @@ stages:
     cmd: python stages/record.py
     deps:
       - stages/record.py
-      - pipeline/recorder
-      - pipeline/recordings/writers.py
-      - pipeline/sim
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
       - pipeline/workers.py
+      - pipeline/calibration
+      - pipeline/geometry
+      - pipeline/oksm
+      - pipeline/recorder
+      - pipeline/recordings
+      - pipeline/shards
+      - pipeline/sim
     params:
       - record
     outs:
@@ -58,7 +82,16 @@ stages:
     cmd: python stages/ingest.py
     deps:
       - stages/ingest.py
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
+      - pipeline/evaluation
+      - pipeline/geometry
+      - pipeline/oksm
       - pipeline/recordings
+      - pipeline/shards
       - ${ingest.folders[0]}
     params:
       - ingest
@@ -73,9 +106,18 @@ stages:
     cmd: python stages/groundtruth.py
     deps:
       - stages/groundtruth.py
-      - pipeline/groundtruth
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
       - pipeline/calibration
       - pipeline/fitting
+      - pipeline/geometry
+      - pipeline/groundtruth
+      - pipeline/oksm
+      - pipeline/shards
+      - pipeline/sim
       - ${groundtruth.frames}
     params:
       - groundtruth
@@ -88,7 +130,20 @@ stages:
     cmd: python stages/score_groundtruth.py
     deps:
       - stages/score_groundtruth.py
-      - pipeline/groundtruth/score.py
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
+      - pipeline/calibration
+      - pipeline/evaluation
+      - pipeline/geometry
+      - pipeline/groundtruth
+      - pipeline/oksm
+      - pipeline/recorder
+      - pipeline/recordings
+      - pipeline/shards
+      - pipeline/sim
       - ${score_groundtruth.groundtruth}
       - ${score_groundtruth.truth}
     params:
@@ -102,11 +157,17 @@ stages:
     cmd: python stages/shard_real.py
     deps:
       - stages/shard_real.py
-      - pipeline/groundtruth/samples.py
-      - pipeline/geometry/planes.py
-      - pipeline/geometry/front.py
-      - pipeline/geometry/transforms.py
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
+      - pipeline/workers.py
+      - pipeline/geometry
+      - pipeline/groundtruth
+      - pipeline/oksm
       - pipeline/shards
+      - pipeline/sim
       - schemas/sequence.v2.json
       - ${shard_real.frames}
       - ${shard_real.groundtruth}
@@ -121,11 +182,15 @@ stages:
     cmd: python stages/train_sim.py
     deps:
       - stages/train_sim.py
-      - pipeline/models
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
       - pipeline/workers.py
-      - pipeline/geometry/front.py
-      - pipeline/geometry/transforms.py
-      - pipeline/shards/torch_dataset.py
+      - pipeline/geometry
+      - pipeline/models
+      - pipeline/shards
       - ${train.data}
     params:
       - train
@@ -139,10 +204,15 @@ stages:
     cmd: python stages/finetune.py
     deps:
       - stages/finetune.py
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
+      - pipeline/workers.py
+      - pipeline/geometry
       - pipeline/models
-      - pipeline/geometry/front.py
-      - pipeline/geometry/transforms.py
-      - pipeline/shards/torch_dataset.py
+      - pipeline/shards
       - ${finetune.init}
       - ${finetune.data}
     params:
@@ -157,11 +227,18 @@ stages:
     cmd: python stages/evaluate.py
     deps:
       - stages/evaluate.py
-      - pipeline/models
-      - pipeline/geometry/front.py
-      - pipeline/geometry/transforms.py
-      - pipeline/shards/torch_dataset.py
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
       - pipeline/evaluation
+      - pipeline/fitting
+      - pipeline/geometry
+      - pipeline/models
+      - pipeline/oksm
+      - pipeline/shards
+      - pipeline/sim
       - ${train.output}/pokenet
       - ${train.output}/gru
       - ${train.output}/screwnet
@@ -182,12 +259,19 @@ stages:
     cmd: python stages/plan.py
     deps:
       - stages/plan.py
-      - pipeline/planning
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
       - pipeline/workers.py
+      - pipeline/evaluation
+      - pipeline/geometry
       - pipeline/models
-      - pipeline/geometry/front.py
-      - pipeline/geometry/transforms.py
-      - pipeline/shards/torch_dataset.py
+      - pipeline/oksm
+      - pipeline/planning
+      - pipeline/shards
+      - pipeline/sim
       - ${plan.model}
       - ${plan.data}
     params:
@@ -204,7 +288,12 @@ stages:
     cmd: python stages/readme.py
     deps:
       - stages/readme.py
-      - pipeline/models/readme.py
+      - pipeline/__init__.py
+      - pipeline/io.py
+      - pipeline/kernels.py
+      - pipeline/params.py
+      - pipeline/stage.py
+      - pipeline/models
       - ${readme.evaluate}
       - ${readme.plan}
       - ${readme.source_picture}

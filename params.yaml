@@ -156,7 +156,7 @@ train:
   workers: 3                   # models trained at once, each in its own process (1: one after another)
   threads: 1                   # torch threads of each training (0: torch's default, one per core). Fixed,
                                #   so that the weights are the same on any machine (with torch's AVX2 kernels,
-                               #   which importing pipeline asks for: pipeline/models/kernels.py); on 2 cores three
+                               #   which every torch entry point asks for: pipeline/kernels.py); on 2 cores three
                                #   trainings of one thread side by side took 76 s against 120 s for the
                                #   same three one after another on two threads (benchmarks/train_workers.py)
   loss:                        # λ of each term (the paper's six, plus the type term)

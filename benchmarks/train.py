@@ -28,6 +28,7 @@ import time
 import numpy as np
 import torch
 
+from pipeline.kernels import pin_cpu_kernels
 from pipeline.models.augment import augment
 from pipeline.models.job import new_model, train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
@@ -92,6 +93,7 @@ def pooling_ms(features: torch.Tensor, use_max: bool, runs: int = 20) -> float:
 
 
 def main() -> None:
+    pin_cpu_kernels()  # as the training stages do
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )

@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from pipeline.kernels import pin_cpu_kernels
 from pipeline.models.job import run_jobs, training_jobs
 from pipeline.params import load_params
 
@@ -41,6 +42,7 @@ def best_scores(root: Path, kinds: list[str]) -> list[float]:
 
 
 def main() -> None:
+    pin_cpu_kernels()  # as the training stages do
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )

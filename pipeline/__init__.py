@@ -2,14 +2,11 @@
 
 Rooms: ``oksm`` (the object model), ``geometry`` (lines, axes, rigid transforms),
 ``fitting`` (joint fitting by model selection), ``evaluation`` (the paper's metrics),
-``shards`` (versioned Parquet shard store).
+``shards`` (versioned Parquet shard store). Importing it changes nothing: the entry points
+that run torch pin its CPU kernels (``pipeline.kernels``).
 """
 
 from importlib.metadata import PackageNotFoundError, version
-
-from pipeline.models.kernels import pin_cpu_kernels
-
-pin_cpu_kernels()  # before torch's first operation anywhere: the same weights on any x86-64 machine
 
 try:
     __version__ = version("oksm-pipeline")

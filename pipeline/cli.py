@@ -11,10 +11,11 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.kernels import pin_cpu_kernels
+
 #: Point subsets of each frame a model sees in ``predict`` and ``evaluate``, its predictions
 #: combined (``pipeline.models.predict.combine_draws``): the evaluate stage's default
-#: (``evaluate.draws``, each subset also seen mirrored), so that both score alike. It was 4,
-#: left over from the stage's old default, until 2026-12-20.
+#: (``evaluate.draws``, each subset also seen mirrored), so that both score alike.
 DRAWS = 2
 
 
@@ -257,6 +258,7 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``oksm`` console command."""
+    pin_cpu_kernels()  # before torch's first operation: its commands predict as the stages do
     parser = argparse.ArgumentParser(prog="oksm", description="OKSM pipeline tools.")
     commands = parser.add_subparsers(dest="command", required=True)
     fit = commands.add_parser("fit", help="classify and fit joint tracks (x y z [qx qy qz qw] per line)")

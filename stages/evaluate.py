@@ -13,7 +13,6 @@ each other one, sample by sample: ``pipeline.evaluation.paired``), ``reports/res
 
 from __future__ import annotations
 
-import argparse
 import logging
 from pathlib import Path
 
@@ -21,17 +20,13 @@ from pipeline.evaluation import paired_errors, summarize, summarize_pairs, write
 from pipeline.io import atomic_write_text
 from pipeline.models.evaluate import Evaluated, by_sample, default_test_sets, evaluate, load_predictor
 from pipeline.models.report import paired_table, plot_errors, plot_paired, plot_prediction, results_table
-from pipeline.params import load_params
+from pipeline.stage import open_stage
 
 log = logging.getLogger("evaluate")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "evaluate")
+    params = open_stage("evaluate", __doc__, pins_torch=True).params
     sets = default_test_sets(params["sim"], params["real"], tuple(params["held_out"]))
     metrics: dict[str, dict[str, object]] = {}
     results: dict[str, dict[str, list[Evaluated]]] = {s.name: {} for s in sets}

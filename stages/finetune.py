@@ -7,21 +7,16 @@ card) and the curves to ``dvclive/finetune``.
 
 from __future__ import annotations
 
-import argparse
-import logging
 from pathlib import Path
 
 from pipeline.models.job import run
-from pipeline.params import load_params
+from pipeline.stage import open_stage
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "finetune")
-    frames = int(load_params(args.params, "render_sim")["frames"])
+    stage = open_stage("finetune", __doc__, pins_torch=True)
+    params = stage.params
+    frames = int(stage.block("render_sim")["frames"])
     run(params, "pokenet", frames, str(params["init"]), Path(params["output"]), Path(params["live"]))
 
 

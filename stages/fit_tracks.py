@@ -6,7 +6,6 @@ confusion) and ``plots/fit_tracks/tracks.png`` (tracks with their fitted axes).
 
 from __future__ import annotations
 
-import argparse
 import logging
 from pathlib import Path
 
@@ -16,17 +15,13 @@ from pipeline.evaluation import write_metrics
 from pipeline.fitting import FitConfig
 from pipeline.fitting.report import confusion_text, fit_labelled, plot, summary
 from pipeline.fitting.tracks import labelled_tracks
-from pipeline.params import load_params
+from pipeline.stage import open_stage
 
 log = logging.getLogger("fit_tracks")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "fit_tracks")
+    params = open_stage("fit_tracks", __doc__).params
     root = Path(params["tracks_dir"])
     tracks = labelled_tracks(root)
     if not tracks:

@@ -8,7 +8,6 @@ truth is never read here.
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
 import math
@@ -18,17 +17,13 @@ from pathlib import Path
 from pipeline.fitting import FitConfig
 from pipeline.groundtruth.session import session_ground_truth
 from pipeline.io import atomic_write_text
-from pipeline.params import load_params
+from pipeline.stage import open_stage
 
 log = logging.getLogger("groundtruth")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "groundtruth")
+    params = open_stage("groundtruth", __doc__).params
     config = FitConfig(
         sigma_position=float(params["sigma_position"]),
         sigma_rotation=math.radians(float(params["sigma_rotation_deg"])),

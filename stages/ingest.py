@@ -8,29 +8,25 @@ A session that cannot be read is reported and skipped; with ``strict: true`` the
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
 import shutil
 from pathlib import Path
 
 from pipeline.evaluation import write_metrics
-from pipeline.params import load_params
 from pipeline.recordings.formats import RecordingError
 from pipeline.recordings.frames import check_frame_compression, ingest_session
 from pipeline.recordings.ingest import CameraTopics, IngestConfig
 from pipeline.recordings.sessions import find_sessions
 from pipeline.shards.provenance import Provenance
+from pipeline.stage import open_stage
 
 log = logging.getLogger("ingest")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "ingest")
+    stage = open_stage("ingest", __doc__)
+    params, args = stage.params, stage.args
     cameras = params.get("cameras")
     config = IngestConfig(
         cameras=tuple(CameraTopics(**c) for c in cameras) if cameras else None,  # type: ignore[arg-type]

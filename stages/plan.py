@@ -10,7 +10,6 @@ a picture sequence of one predicted execution per category under ``plots/plan/<c
 
 from __future__ import annotations
 
-import argparse
 import logging
 from collections import Counter
 from pathlib import Path
@@ -23,13 +22,13 @@ from pipeline.io import atomic_write_text
 from pipeline.models.card import trained_points
 from pipeline.models.predict import predict
 from pipeline.models.train import load_checkpoint
-from pipeline.params import load_params
 from pipeline.planning.execute import ExecutionConfig
 from pipeline.planning.paths import PathConfig
 from pipeline.planning.pictures import save_sequence
 from pipeline.planning.robot import RobotConfig
 from pipeline.planning.trial import TrialConfig, report, run_trials, summarise
 from pipeline.shards.reader import open_dataset
+from pipeline.stage import open_stage
 
 log = logging.getLogger("plan")
 COLUMNS = ["sample_id", "category", "source", "seed", "camera_pose", "front_yaw", "points", "oksm"]
@@ -53,11 +52,7 @@ def chosen_rows(root: str, per_category: int) -> list[dict[str, Any]]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "plan")
+    params = open_stage("plan", __doc__, pins_torch=True).params
     rows = chosen_rows(params["data"], int(params["per_category"]))
     model, card = load_checkpoint(params["model"])
     predicted = {}

@@ -8,21 +8,17 @@ Reads params ``readme``; writes the axis-1 errors of every model on every test s
 
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
 from pathlib import Path
 
 from pipeline.io import atomic_path, atomic_write_text
 from pipeline.models.readme import replace_section, results_section
-from pipeline.params import load_params
+from pipeline.stage import open_stage
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    params = load_params(args.params, "readme")
+    params = open_stage("readme", __doc__).params
     evaluated = {
         name: json.loads((Path(params["evaluate"]) / f"{name}.json").read_text()) for name in params["models"]
     }

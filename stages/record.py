@@ -7,27 +7,22 @@ only the scoring stage reads.
 
 from __future__ import annotations
 
-import argparse
 import logging
 import shutil
 from pathlib import Path
 
 from tqdm import tqdm
 
-from pipeline.params import load_params
 from pipeline.recorder.record import RecorderConfig
 from pipeline.recorder.rig import RigConfig
 from pipeline.recorder.sessions import record_sessions, session_jobs
+from pipeline.stage import open_stage
 
 log = logging.getLogger("record")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "record")
+    params = open_stage("record", __doc__).params
     rig = RigConfig(
         width=int(params["width"]),
         height=int(params["height"]),

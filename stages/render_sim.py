@@ -6,14 +6,12 @@ with ``meta/``, a picture per category under ``plots/sim/`` and ``metrics/render
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
 from pathlib import Path
 from typing import Any
 
 from pipeline.evaluation import write_metrics
-from pipeline.params import load_params
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.writer import DatasetWriter
 from pipeline.sim import partnet
@@ -22,6 +20,7 @@ from pipeline.sim.dataset import SimDatasetConfig, render_dataset
 from pipeline.sim.pictures import plot_sample
 from pipeline.sim.sample import SampleSettings
 from pipeline.sim.sampling import NoiseConfig
+from pipeline.stage import open_stage
 
 log = logging.getLogger("render_sim")
 
@@ -58,11 +57,7 @@ def config_from_params(params: dict[str, Any]) -> SimDatasetConfig:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "render_sim")
+    params = open_stage("render_sim", __doc__).params
     config = config_from_params(params)
     folders = partnet.find_objects(list(config.partnet_dirs))
     log.info("%d PartNet-Mobility object(s) under %s", len(folders), ", ".join(config.partnet_dirs) or "-")

@@ -7,7 +7,6 @@ Reads ``data/groundtruth`` and ``data/truth/sim``; writes ``metrics/groundtruth.
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
 from pathlib import Path
@@ -19,8 +18,8 @@ from pipeline.evaluation import write_metrics
 from pipeline.groundtruth.links import PartTrack
 from pipeline.groundtruth.score import pose_errors, score_oksm
 from pipeline.oksm import oksm_from_dict
-from pipeline.params import load_params
 from pipeline.recorder.record import marker_corners_camera1
+from pipeline.stage import open_stage
 
 log = logging.getLogger("score_groundtruth")
 
@@ -33,11 +32,7 @@ def _stats(values: list[float]) -> dict[str, float]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "score_groundtruth")
+    params = open_stage("score_groundtruth", __doc__).params
     corners: list[float] = []
     motion_mm: list[float] = []
     motion_deg: list[float] = []

@@ -7,7 +7,6 @@ Sessions are split by a seeded shuffle in the given proportions.
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
 from pathlib import Path
@@ -16,21 +15,17 @@ import numpy as np
 
 from pipeline.groundtruth.samples import recording_sample
 from pipeline.oksm import oksm_from_dict
-from pipeline.params import load_params
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.writer import DatasetWriter
 from pipeline.sim.dataset import split_counts
+from pipeline.stage import open_stage
 
 log = logging.getLogger("shard_real")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "shard_real")
+    params = open_stage("shard_real", __doc__).params
     frames_root, truth_root = Path(params["frames"]), Path(params["groundtruth"])
     results = [json.loads(p.read_text()) for p in sorted(truth_root.glob("*.json"))]
     usable = [r for r in results if "error" not in r and r["oksm"]["joints"]]

@@ -10,23 +10,22 @@ draws them).
 from __future__ import annotations
 
 import argparse
-import logging
 from pathlib import Path
 
 from pipeline.models.job import run_jobs, training_jobs
-from pipeline.params import load_params
+from pipeline.stage import open_stage
 
 KINDS = ("pokenet", "gru", "screwnet")
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--params", default="params.yaml")
+def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", action="append", choices=KINDS, help="train only this one (repeatable)")
-    args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    params = load_params(args.params, "train")
-    frames = int(load_params(args.params, "render_sim")["frames"])
+
+
+def main() -> None:
+    stage = open_stage("train", __doc__, pins_torch=True, add_arguments=_arguments)
+    params, args = stage.params, stage.args
+    frames = int(stage.block("render_sim")["frames"])
     kinds = args.model or [str(kind) for kind in params["models"]]
     unknown = sorted(set(kinds) - set(KINDS))
     if unknown:

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pipeline.kernels import pin_cpu_kernels
 from pipeline.oksm import OKSM, Joint
 
 REPO = Path(__file__).resolve().parents[1]
@@ -55,3 +56,8 @@ def make_oksm(
         frames=frames,
         joints=tuple(make_joint(k, frames) for k in kinds),
     )
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """torch's kernels pinned as the stages pin them, so tests train what the stages would."""
+    pin_cpu_kernels()

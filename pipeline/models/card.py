@@ -38,7 +38,7 @@ def model_card(
         "seconds": result.get("seconds"),
         "device": str(result.get("device")),
         "torch": torch.__version__,
-        "cpu_kernels": torch.backends.cpu.get_cpu_capability(),  # pipeline.models.kernels
+        "cpu_kernels": torch.backends.cpu.get_cpu_capability(),  # pipeline.kernels
         "python": platform.python_version(),
         "git_commit": git_commit(),
     }

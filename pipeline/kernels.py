@@ -2,16 +2,12 @@
 same weights on any x86-64 machine.
 
 torch picks its vectorised kernels by the CPU (AVX2, or AVX-512 where present), and so does
-oneDNN, which runs its LSTM; they sum in different orders. A default training on an AVX-512
-machine drifts from the same training on an AVX2 one from its first epoch (Pokenet's mean
-loss 5.4844379690 against 5.4844380485) and ends a different model (sim_test axis 1,
-2026-12-20: 1.12° / 4.51 cm against 1.06° / 4.34 cm). With ``ATEN_CPU_CAPABILITY=avx2``
-Pokenet and the GRU repeated the AVX2 machine's trainings bit for bit on the AVX-512
-machine, at the same speed (``benchmarks/train.py``, 340-410 samples/s either way);
-ScrewNet*'s LSTM needed ``ONEDNN_MAX_CPU_ISA=AVX2`` as well. Both libraries read their
-variable at their first operation, so they are set when ``pipeline`` is imported; a value the
-user set is kept (``ATEN_CPU_CAPABILITY=default`` or ``avx512`` to choose otherwise). CPUs
-without AVX2 (other architectures, old x86) keep the libraries' choice, and their models differ.
+oneDNN, which runs ScrewNet*'s LSTM; they sum in different orders, so the same training
+drifts apart on the two from its first step. Both libraries read their variable at their
+first operation: every entry point that runs torch (``pipeline.stage.open_stage`` with
+``pins_torch``, the ``oksm`` command) calls ``pin_cpu_kernels`` before it. A value the user
+set is kept (``ATEN_CPU_CAPABILITY=default`` or ``avx512`` to choose otherwise); CPUs without
+AVX2 keep the libraries' choice, and their models differ.
 """
 
 from __future__ import annotations

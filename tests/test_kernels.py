@@ -1,4 +1,4 @@
-"""torch's CPU kernels pinned to AVX2 (pipeline.models.kernels), so that trainings repeat across machines."""
+"""torch's CPU kernels pinned to AVX2 (pipeline.kernels), so that trainings repeat across machines."""
 
 from __future__ import annotations
 
@@ -9,14 +9,18 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.models import kernels
-from pipeline.models.kernels import CAPABILITY_VARIABLE, PINNED, cpu_has_avx2, pin_cpu_kernels
+from pipeline import kernels
+from pipeline.kernels import CAPABILITY_VARIABLE, PINNED, cpu_has_avx2, pin_cpu_kernels
 
 
 def _capability_in_fresh_process(**env: str) -> str:
-    """What torch dispatches to in a new interpreter that imports ``pipeline`` first."""
-    environment = {k: v for k, v in os.environ.items() if k != CAPABILITY_VARIABLE} | env
-    code = "import pipeline, torch; torch.ones(2) + 1; print(torch.backends.cpu.get_cpu_capability())"
+    """What torch dispatches to in a new interpreter that imports torch and then pins, as a
+    stage script does (its imports first, ``open_stage`` in ``main``)."""
+    environment = {k: v for k, v in os.environ.items() if k not in PINNED} | env
+    code = (
+        "import torch, pipeline.kernels; pipeline.kernels.pin_cpu_kernels(); "
+        "torch.ones(2) + 1; print(torch.backends.cpu.get_cpu_capability())"
+    )
     result = subprocess.run(
         [sys.executable, "-c", code], env=environment, capture_output=True, text=True, check=True
     )
@@ -48,9 +52,21 @@ def test_the_pin_keeps_a_users_choice_and_skips_cpus_without_avx2(monkeypatch: p
     assert pin_cpu_kernels() == "default" and os.environ["ONEDNN_MAX_CPU_ISA"] == "AVX512_CORE"
 
 
-def test_importing_pipeline_makes_torch_run_avx2_kernels() -> None:
+def test_the_pin_makes_torch_run_avx2_kernels() -> None:
     expected = "AVX2" if cpu_has_avx2() else None
     capability = _capability_in_fresh_process()
     if expected:
         assert capability == expected
     assert _capability_in_fresh_process(**{CAPABILITY_VARIABLE: "default"}) == "DEFAULT"
+
+
+def test_importing_pipeline_sets_no_variable() -> None:
+    environment = {k: v for k, v in os.environ.items() if k not in PINNED}
+    code = (
+        "import os, pipeline, pipeline.stage, pipeline.models.job, pipeline.cli; "
+        f"print(sorted(set({sorted(PINNED)!r}) & set(os.environ)))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], env=environment, capture_output=True, text=True, check=True
+    )
+    assert result.stdout.strip() == "[]"

@@ -1,0 +1,46 @@
+"""The opening every DVC stage script shares: its arguments, logging and its params block."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from pipeline.kernels import pin_cpu_kernels
+from pipeline.params import load_params
+
+
+@dataclass(frozen=True)
+class Stage:
+    """A stage script's command line and its block of the params file."""
+
+    params: dict[str, Any]
+    """The stage's params block."""
+    args: argparse.Namespace
+    """Its parsed command line (``--params`` and any the script added)."""
+
+    def block(self, name: str) -> dict[str, Any]:
+        """Another block of the same params file (a stage that reads one of another's keys)."""
+        return load_params(self.args.params, name)
+
+
+def open_stage(
+    block: str,
+    description: str | None,
+    *,
+    pins_torch: bool = False,
+    add_arguments: Callable[[argparse.ArgumentParser], None] | None = None,
+) -> Stage:
+    """Parse ``--params`` (and what ``add_arguments`` adds), log at INFO and read ``block``;
+    ``pins_torch``: pin torch's CPU kernels first, so trainings repeat on any machine."""
+    if pins_torch:
+        pin_cpu_kernels()
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--params", default="params.yaml")
+    if add_arguments is not None:
+        add_arguments(parser)
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    return Stage(load_params(args.params, block), args)
