@@ -44,6 +44,7 @@ stages:
       - schemas/sequence.v2.json
       - schemas/oksm.v1.json
       - ${render_sim.partnet_dirs[0]}
+      - ${render_sim.partnet_dirs[1]}
     params:
       - render_sim
     metrics:

@@ -13,22 +13,29 @@ fit_tracks:
   plot: plots/fit_tracks/tracks.png
 
 render_sim:
-  # Simulated demonstrations: procedural objects of the seven categories plus every
-  # PartNet-Mobility object found under partnet_dirs, rendered to 12-frame point clouds.
-  per_category:                # procedural samples (= objects) per category: 48 train, 6 val, 46 test
-    microwave: 100             #   (split_ratios); a test split of 6 per category left the per-category
-    laptop: 100                #   comparison of the models to chance (95 % CIs wider than the errors)
+  # Simulated demonstrations: procedural objects of the paper's seven categories and the
+  # PartNet-Mobility objects under partnet_dirs at real sizes, rendered to 12-frame point clouds.
+  # Every key: pipeline/sim/render_params.py.
+  per_category:                # procedural samples (= objects) per category, split by split_ratios
+    microwave: 100
+    laptop: 100
     washing_machine: 100
     fridge: 100
-    drawer: 100                #   200 a category at the same 2700 steps did worse (reports/experiments.md)
+    drawer: 100
     box: 100
     furniture: 24
+  split_ratios: {train: 0.48, val: 0.06, test: 0.46}  # procedural, per category
+  held_out: [furniture]        # procedural categories kept out of training (test only)
   partnet_dirs:                # folders searched for mobility.urdf; missing ones are skipped
     - ../shared/realdata/partnet_mobility
-  partnet_samples_per_object: 4
-  partnet_split: test          # every PartNet object goes to test (never trained on); null: per object
-  split_ratios: {train: 0.48, val: 0.06, test: 0.46}  # procedural: per category; PartNet: per object
-  held_out: [furniture]        # categories kept out of training (test only)
+    - ../shared/realdata/partnet_mobility_kitchen
+  partnet_split_ratios: {train: 0.6, val: 0.1, test: 0.3}  # by a hash of the object id
+  partnet_split_salt: "1"      # the hash's salt: the first that leaves train and test objects in every
+                               #   seen category of more than one object (salt "" left no box in test)
+  partnet_unseen: [table]      # kept out of training whole: tables hold drawers and doors as storage
+                               #   furniture does, on other frames; 13 objects, the most after storage furniture
+  partnet_samples_per_object: {train: 6, val: 4, test: 4}
+  partnet_real_size: true      # scaled to the sizes of pipeline/sim/real_size.py (PartNet's are unit scale)
   frames: 12                   # frames per demonstration (joints open one after another)
   points: 1024                 # points per frame after farthest-point sampling (open3d)
   presample: 4096              # random subset taken before farthest-point sampling (speed)
@@ -42,6 +49,7 @@ render_sim:
     dropout: 0.01              # share of object pixels lost
   min_opening: 0.4             # smallest target opening, share of a joint's range
   max_joints: 3                # most joints per demonstration
+  min_part_share: 0.02         # a moving part covers at least this share of the object's pixels, else another view
   backend: auto                # auto (SAPIEN if a Vulkan device works, else Open3D), sapien, open3d
   workers: 2                   # render processes
   max_failure_ratio: 0.05      # the stage fails when more samples than this share fail
@@ -110,11 +118,7 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 150                  # 2700 steps of 16, the same for every model (the three side by side 854 s on
-                               #   the 2 cores of 2026-12-18 with the encoder below); with the wider encoder of
-                               #   before, Pokenet sim_test 2.0° / 4.5 cm, against 2.29° / 5.00 cm at 133
-                               #   epochs (2394 steps, the default until 2026-12-18); at 100 epochs (1800
-                               #   steps, 698 s) 2.9° / 5.4 cm, over the 5-cm goal
+  epochs: 80                   # 2720 steps of 16 over the 546 training samples (288 procedural, 258 PartNet)
   batch_size: 16
   encoder: [64, 64, 128]       # widths of the per-point MLP's layers (the last is the frame feature's), every model:
                                #   a training step 93 against 161 ms at [64, 128, 256] (the default until 2026-12-18),
@@ -205,7 +209,7 @@ evaluate:
     screwnet: models/sim/screwnet/model.pt
     analytic: analytic
     frame_axes: frame_axes
-  sim: data/shards/sim         # test split: sim_test, held_out and partnet sets
+  sim: data/shards/sim         # test split: partnet_test, partnet_unseen (from meta/info.json), sim_test, held_out
   real: data/shards/real       # test split: the recordings set
   held_out: [furniture]
   points: null                 # points per frame; null: as many as each model was trained on (analytic: 256)
@@ -218,6 +222,7 @@ evaluate:
                                #   GRU 1.66° / 8.47 against 2.38° / 8.84, ScrewNet* 1.31° / 4.72 against 1.44° / 5.07;
                                #   300 fresh objects, three seeds: Pokenet 2.05° / 4.67 against 2.21° / 4.75, ScrewNet*
                                #   2.26° / 5.11 against 2.76° / 5.23 (four draws mirrored: Pokenet sim_test 1.06°)
+  unshrunk: [pokenet, gru]     # also scored with the direction shrink off (<model>_unshrunk): what it buys
   featured: pokenet            # the model drawn in the sample pictures
   metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares
   table: reports/results.md
@@ -251,10 +256,10 @@ readme:
   # The README's results section, regenerated from this run's metrics.
   readme: README.md
   evaluate: metrics/evaluate   # <model>.json of the evaluate stage
-  models: [pokenet, pokenet_finetuned, gru, screwnet, analytic, frame_axes]
-  sets: [sim_test, held_out, partnet, recordings]
+  models: [pokenet, pokenet_unshrunk, pokenet_finetuned, gru, gru_unshrunk, screwnet, analytic, frame_axes]
+  sets: [partnet_test, partnet_unseen, sim_test, held_out, recordings]
   featured: pokenet            # the model set against each other one, per category (as evaluate.featured)
-  paired_set: sim_test         #   on this test set (metrics/evaluate/paired_<featured>.json)
+  paired_set: partnet_test     #   on this test set (metrics/evaluate/paired_<featured>.json)
   plan: metrics/plan.json
   source_picture: plots/evaluate/sample_sim_test.png
   picture: reports/sample.png  # kept in git, so the README shows it

@@ -6,20 +6,28 @@ import argparse
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from pipeline.kernels import pin_cpu_kernels
-from pipeline.params import load_params
+from pipeline.params import load_params, validate_block
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
 class Stage:
     """A stage script's command line and its block of the params file."""
 
+    name: str
+    """The stage's params block name."""
     params: dict[str, Any]
-    """The stage's params block."""
+    """The stage's params block, as written."""
     args: argparse.Namespace
     """Its parsed command line (``--params`` and any the script added)."""
+
+    def typed(self, definition: type[T]) -> T:
+        """The stage's block validated as its typed ``definition`` (SystemExit naming a bad key)."""
+        return validate_block(self.params, definition, self.name, self.args.params)
 
     def block(self, name: str) -> dict[str, Any]:
         """Another block of the same params file (a stage that reads one of another's keys)."""
@@ -43,4 +51,4 @@ def open_stage(
         add_arguments(parser)
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
-    return Stage(load_params(args.params, block), args)
+    return Stage(block, load_params(args.params, block), args)

@@ -13,8 +13,12 @@ each other one, sample by sample: ``pipeline.evaluation.paired``), ``reports/res
 
 from __future__ import annotations
 
+import copy
 import logging
+from collections.abc import Iterator
 from pathlib import Path
+
+from torch import nn
 
 from pipeline.evaluation import paired_errors, summarize, summarize_pairs, write_metrics
 from pipeline.io import atomic_write_text
@@ -25,14 +29,32 @@ from pipeline.stage import open_stage
 log = logging.getLogger("evaluate")
 
 
+def _predictors(
+    models: dict[str, str], points: int | None, unshrunk: list[str]
+) -> Iterator[tuple[str, nn.Module | str, int]]:
+    """Each model (points null: as many as it was trained on), and after each one named in
+    ``unshrunk`` the same weights with the direction shrink off (``<name>_unshrunk``): what the
+    shrink toward the object frame's axes buys, measured on the same samples."""
+    unknown = sorted(set(unshrunk) - set(models))
+    if unknown:
+        raise SystemExit(f"params.yaml: evaluate.unshrunk names models not in evaluate.models: {unknown}")
+    for name, source in models.items():
+        predictor, seen = load_predictor(source, points)
+        yield name, predictor, seen
+        if name in unshrunk:
+            if not isinstance(predictor, nn.Module) or not hasattr(predictor, "direction_shrink"):
+                raise SystemExit(f"params.yaml: evaluate.unshrunk: {name} has no direction shrink")
+            plain = copy.deepcopy(predictor)
+            plain.get_buffer("direction_shrink").fill_(0.0)  # a buffer: the weights stay as trained
+            yield f"{name}_unshrunk", plain, seen
+
+
 def main() -> None:
     params = open_stage("evaluate", __doc__, pins_torch=True).params
     sets = default_test_sets(params["sim"], params["real"], tuple(params["held_out"]))
     metrics: dict[str, dict[str, object]] = {}
     results: dict[str, dict[str, list[Evaluated]]] = {s.name: {} for s in sets}
-    for name, source in params["models"].items():
-        # points null: as many as each model was trained on
-        predictor, points = load_predictor(source, params["points"])
+    for name, predictor, points in _predictors(params["models"], params["points"], params["unshrunk"]):
         metrics[name] = {}
         for test_set in sets:
             evaluated = evaluate(

@@ -168,11 +168,31 @@ def by_sample(evaluated: list[Evaluated]) -> dict[str, SampleComparison]:
     return found
 
 
+def unseen_categories(root: str | Path) -> set[str]:
+    """The real-object categories a dataset kept out of training whole (``meta/info.json``)."""
+    try:
+        objects = DatasetInfo.read(Path(root)).objects
+    except FileNotFoundError:
+        return set()
+    return {entry["category"] for entry in objects.values() if entry.get("set") == "unseen"}
+
+
 def default_test_sets(sim: str | Path, real: str | Path, held_out: tuple[str, ...]) -> list[TestSet]:
-    """The four sets of the paper's evaluation: procedural test objects of the training
-    categories, the held-out categories (furniture), the PartNet-Mobility objects, and the
-    recordings' test split."""
+    """The sets that decide: PartNet-Mobility test objects of the categories trained on
+    (``partnet_test``) and of the category kept out (``partnet_unseen``), the recordings' test
+    split; and the procedural test objects of the training categories (``sim_test``) and of
+    the held-out ones (``held_out``), the regression checks."""
+    unseen = unseen_categories(sim)
     return [
+        TestSet(
+            "partnet_test",
+            str(sim),
+            "test",
+            lambda r: r["source"] == "partnet" and r["category"] not in unseen,
+        ),
+        TestSet(
+            "partnet_unseen", str(sim), "test", lambda r: r["source"] == "partnet" and r["category"] in unseen
+        ),
         TestSet(
             "sim_test",
             str(sim),
@@ -182,6 +202,5 @@ def default_test_sets(sim: str | Path, real: str | Path, held_out: tuple[str, ..
         TestSet(
             "held_out", str(sim), "test", lambda r: r["source"] == "procedural" and r["category"] in held_out
         ),
-        TestSet("partnet", str(sim), "test", lambda r: r["source"] == "partnet"),
         TestSet("recordings", str(real), "test"),
     ]

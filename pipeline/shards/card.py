@@ -28,6 +28,25 @@ def _kind(spec: dict[str, object], shapes: dict[str, list[int]]) -> str:
     return kind if isinstance(kind, str) else json.dumps(kind)
 
 
+def _objects_section(info: DatasetInfo) -> list[str]:
+    """Objects split by object: counts per category and split, the rule, the ids of each split."""
+    if not info.objects:
+        return []
+    categories = sorted({entry["category"] for entry in info.objects.values()})
+    splits = sorted({entry["split"] for entry in info.objects.values()})
+    lines = ["", "## Objects by split", "", info.object_split_rule, ""]
+    lines += ["| category | set | " + " | ".join(splits) + " |", "|---|---|" + "---|" * len(splits)]
+    for category in categories:
+        entries = [e for e in info.objects.values() if e["category"] == category]
+        counts = " | ".join(str(sum(e["split"] == split for e in entries)) for split in splits)
+        lines.append(f"| {category} | {entries[0]['set']} | {counts} |")
+    lines.append("")
+    for split in splits:
+        ids = sorted(i for i, e in info.objects.items() if e["split"] == split)
+        lines.append(f"- {split}: {', '.join(ids)}")
+    return lines
+
+
 def dataset_card(info: DatasetInfo, schema: TableSchema) -> str:
     """The card of a dataset as Markdown."""
     dims = ", ".join(f"{name} = {value}" for name, value in sorted(info.dimensions.items()))
@@ -47,6 +66,7 @@ def dataset_card(info: DatasetInfo, schema: TableSchema) -> str:
         counts = ", ".join(f"{c} {n}" for c, n in sorted(split.per_category.items()))
         megabytes = split.bytes / 1e6
         lines.append(f"| {name} | {split.samples} | {len(split.shards)} | {megabytes:.1f} | {counts} |")
+    lines += _objects_section(info)
     lines += ["", "## Fields", "", "| field | type | unit | meaning |", "|---|---|---|---|"]
     for spec in schema.fields:
         meaning = str(spec.get("description", "")).replace("|", "\\|")

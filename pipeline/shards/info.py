@@ -49,6 +49,11 @@ class DatasetInfo:
     """Per-split counts and files."""
     provenance: dict[str, Any] = field(default_factory=dict)
     """Inputs, params, package version and commit that made the data."""
+    objects: dict[str, dict[str, str]] = field(default_factory=dict)
+    """Objects split by object (PartNet-Mobility): id -> ``category``, ``split``, ``set``
+    (``seen`` or ``unseen`` category) and ``folder``; empty when the table has none."""
+    object_split_rule: str = ""
+    """How ``objects`` were split, in words (ratios, salt, unseen categories)."""
 
     def write(self, root: str | Path) -> None:
         """Write ``meta/info.json`` under ``root``."""

@@ -218,6 +218,10 @@ class DatasetWriter:
             compression_level=compression_level,
         )
         self.splits: dict[str, ShardWriter] = {}
+        self.objects: dict[str, dict[str, str]] = {}
+        """Objects split by object, for ``meta/info.json`` and the card (``DatasetInfo.objects``)."""
+        self.object_split_rule = ""
+        """How they were split (``DatasetInfo.object_split_rule``)."""
 
     def __enter__(self) -> DatasetWriter:
         shutil.rmtree(self.staging, ignore_errors=True)
@@ -255,6 +259,8 @@ class DatasetWriter:
             shapes=shapes,
             splits={name: writer.info() for name, writer in sorted(self.splits.items())},
             provenance=json.loads(self.provenance.to_json()),
+            objects=self.objects,
+            object_split_rule=self.object_split_rule,
         )
         info.write(self.staging)
         (self.staging / CARD_PATH).write_text(dataset_card(info, self.table_schema))

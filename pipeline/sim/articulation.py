@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +41,15 @@ class MovableJoint:
     """Unit axis in the joint frame, as the URDF writes it (it fixes the sign of the state)."""
     limits: tuple[float, float]
     """Lower and upper joint value (rad or m); ``CONTINUOUS_RANGE`` for continuous joints."""
+
+
+@lru_cache(maxsize=512)
+def _read_mesh(file: Path, modified_ns: int) -> trimesh.Trimesh | None:
+    """A mesh file read once per process and file version (None: no faces); callers copy it."""
+    loaded = trimesh.load(file, force="mesh", skip_materials=True, process=False)
+    if not isinstance(loaded, trimesh.Trimesh) or not len(loaded.faces):
+        return None
+    return loaded
 
 
 class Articulation:
@@ -136,12 +145,12 @@ class Articulation:
             if not file.is_file():
                 raise SimError(self.object_id, f"mesh file missing: {geometry.mesh.filename}", str(file))
             try:
-                loaded = trimesh.load(file, force="mesh", skip_materials=True, process=False)
+                loaded = _read_mesh(file.resolve(), file.stat().st_mtime_ns)
             except Exception as error:  # trimesh raises many kinds for corrupt files
                 raise SimError(self.object_id, f"cannot read mesh: {error}", str(file)) from error
-            if not isinstance(loaded, trimesh.Trimesh) or not len(loaded.faces):
+            if loaded is None:
                 return None
-            mesh = loaded
+            mesh = loaded.copy()
             if geometry.mesh.scale is not None:
                 mesh.apply_scale(geometry.mesh.scale)
         else:

@@ -21,6 +21,7 @@ import numpy as np
 from tqdm import tqdm
 
 from pipeline.sim import partnet
+from pipeline.sim.object_split import hash_share, split_objects
 from pipeline.sim.procedural import CATEGORIES
 from pipeline.sim.render import Renderer, make_renderer, resolve_backend
 from pipeline.sim.sample import SampleSettings, SampleTask, Timings, render_sample
@@ -39,15 +40,22 @@ class SimDatasetConfig:
     """Procedural samples per category (each sample is a new object)."""
     partnet_dirs: tuple[str, ...] = ()
     """Folders searched for PartNet-Mobility objects (``mobility.urdf``); missing ones are skipped."""
-    partnet_samples_per_object: int = 4
-    """Samples of each PartNet-Mobility object (new demonstration and camera each)."""
+    partnet_samples_per_object: dict[str, int] = field(
+        default_factory=lambda: {"train": 6, "val": 4, "test": 4}
+    )
+    """Samples of each PartNet-Mobility object by its split (new demonstration and camera each)."""
     split_ratios: dict[str, float] = field(default_factory=lambda: {"train": 0.8, "val": 0.1, "test": 0.1})
-    """Share of each split; procedural samples are split per category, PartNet ones per object."""
-    partnet_split: str | None = "test"
-    """Split that every PartNet-Mobility object goes to ("test": real objects never trained
-    on, as the paper evaluates them); None splits them per object by ``split_ratios``."""
+    """Share of each split of the procedural samples, per category."""
+    partnet_split_ratios: dict[str, float] = field(
+        default_factory=lambda: {"train": 0.6, "val": 0.1, "test": 0.3}
+    )
+    """Share of each split of the PartNet-Mobility objects, by a hash of the object id (``object_split``)."""
+    partnet_split_salt: str = ""
+    """Salt of that hash: another salt, another split of the same objects."""
+    partnet_unseen: tuple[str, ...] = ("table",)
+    """PartNet categories kept out of training whole: all their objects go to ``test``."""
     held_out: tuple[str, ...] = ("furniture",)
-    """Categories kept out of training: all their samples go to ``test``."""
+    """Procedural categories kept out of training: all their samples go to ``test``."""
     seed: int = 0
     """Base seed; sample seeds are derived from it."""
     backend: str = "auto"
@@ -80,8 +88,69 @@ def split_counts(count: int, ratios: dict[str, float]) -> list[str]:
     return [name for name in SPLITS for _ in range(counts[name])]
 
 
+@dataclass(frozen=True)
+class DatasetPlan:
+    """What a run renders: its samples, the real objects by split, and the objects refused."""
+
+    tasks: list[SampleTask]
+    """Every sample, in the order it is written."""
+    objects: dict[str, dict[str, str]]
+    """PartNet-Mobility object id -> category, split, set (seen / unseen) and folder."""
+    refused: list[dict[str, str]]
+    """Objects that cannot be demonstrated: folder and why (``partnet.refusal``)."""
+
+
+def _object_number(name: str) -> int:
+    """A stable number of an object folder: its PartNet id, else a hash of its name."""
+    return int(name) if name.isdigit() else int(hash_share(name) * 1e6)
+
+
+def _partnet_plan(config: SimDatasetConfig) -> DatasetPlan:
+    folders = partnet.find_objects(list(config.partnet_dirs))
+    refused, usable = [], []
+    for folder in folders:
+        reason = partnet.refusal(folder)
+        if reason is None:
+            usable.append(folder)
+        else:
+            log.warning("refused PartNet-Mobility object %s: %s", folder, reason)
+            refused.append({"object_id": folder.name, "folder": str(folder), "error": reason})
+    names = [folder.name for folder in usable]
+    if len(set(names)) != len(names):
+        twice = sorted({name for name in names if names.count(name) > 1})
+        raise ValueError(f"PartNet-Mobility object ids found in two folders: {twice} ({config.partnet_dirs})")
+    categories = {folder.name: partnet.category_of(folder) for folder in usable}
+    splits = split_objects(
+        categories, config.partnet_split_ratios, config.partnet_unseen, config.partnet_split_salt
+    )
+    objects, tasks = {}, []
+    for folder in usable:
+        object_id, split = folder.name, splits[folder.name]
+        unseen = categories[object_id] in config.partnet_unseen
+        objects[object_id] = {
+            "category": categories[object_id],
+            "split": split,
+            "set": "unseen" if unseen else "seen",
+            "folder": str(folder),
+        }
+        for k in range(int(config.partnet_samples_per_object.get(split, 0))):
+            seed = config.seed * 10**9 + _object_number(object_id) * 100 + k
+            tasks.append(
+                SampleTask(
+                    f"partnet-{object_id}-{k}", categories[object_id], "partnet", seed, split, str(folder)
+                )
+            )
+    return DatasetPlan(tasks, objects, refused)
+
+
 def plan_tasks(config: SimDatasetConfig) -> list[SampleTask]:
     """Every sample of the dataset, in the order it is written."""
+    return plan_dataset(config).tasks
+
+
+def plan_dataset(config: SimDatasetConfig) -> DatasetPlan:
+    """The samples of the dataset (procedural first, then PartNet-Mobility), its real objects'
+    splits and the objects refused."""
     unknown = sorted(set(config.per_category) - set(CATEGORIES))
     if unknown:
         raise ValueError(f"unknown categories in per_category: {unknown} (known: {', '.join(CATEGORIES)})")
@@ -94,23 +163,8 @@ def plan_tasks(config: SimDatasetConfig) -> list[SampleTask]:
         for k, split in enumerate(splits):
             seed = config.seed * 1_000_000 + k
             tasks.append(SampleTask(f"{category}-{seed}", category, "procedural", seed, split))
-    folders = partnet.find_objects(list(config.partnet_dirs))
-    categories = {folder: partnet.category_of(folder) for folder in folders}
-    trainable = [folder for folder in folders if categories[folder] not in config.held_out]
-    object_splits = split_counts(len(trainable), config.split_ratios)
-    split_of = {
-        folder: object_splits[i] for folder, i in zip(trainable, rng.permutation(len(trainable)), strict=True)
-    }
-    for index, folder in enumerate(folders):
-        split = config.partnet_split or split_of.get(folder, "test")
-        for k in range(config.partnet_samples_per_object):
-            seed = config.seed * 1_000_000 + 500_000 + index * 1_000 + k
-            tasks.append(
-                SampleTask(
-                    f"partnet-{folder.name}-{k}", categories[folder], "partnet", seed, split, str(folder)
-                )
-            )
-    return tasks
+    real = _partnet_plan(config)
+    return DatasetPlan(tasks + real.tasks, real.objects, real.refused)
 
 
 # --- workers ---------------------------------------------------------------------------------
@@ -145,8 +199,14 @@ class RunReport:
     backend: str
     samples: int = 0
     failures: list[dict[str, Any]] = field(default_factory=list)
+    refused: list[dict[str, str]] = field(default_factory=list)
+    """PartNet-Mobility objects refused before rendering (``DatasetPlan.refused``)."""
+    objects: dict[str, dict[str, str]] = field(default_factory=dict)
+    """The real objects by split (``DatasetPlan.objects``)."""
     seconds: float = 0.0
     timings: dict[str, float] = field(default_factory=dict)
+    rejected_views: int = 0
+    """Camera poses rejected over the samples written (``Timings.rejected_views``)."""
 
     def as_metrics(self, workers: int) -> dict[str, Any]:
         """Counts, failure share and throughput."""
@@ -156,6 +216,13 @@ class RunReport:
             "samples": self.samples,
             "failed": len(self.failures),
             "failure_ratio": len(self.failures) / planned if planned else 0.0,
+            "views_rejected": self.rejected_views,
+            "partnet_objects": len(self.objects),
+            "partnet_refused": len(self.refused),
+            "partnet_objects_by_split": {
+                split: sum(entry["split"] == split for entry in self.objects.values())
+                for split in sorted({entry["split"] for entry in self.objects.values()})
+            },
             "sequences_per_second": self.samples / self.seconds if self.seconds else 0.0,
             "sequences_per_second_per_worker": self.samples / self.seconds / max(workers, 1)
             if self.seconds
@@ -170,9 +237,15 @@ def render_dataset(
     on_row: Callable[[dict[str, Any]], None] | None = None,
 ) -> RunReport:
     """Render every planned sample and hand each row, in plan order, to ``write_row(split, row)``."""
-    tasks = plan_tasks(config)
+    plan = plan_dataset(config)
+    tasks = plan.tasks
     backend = resolve_backend(config.backend)
-    report = RunReport(backend, timings={"build": 0.0, "render": 0.0, "sample": 0.0})
+    report = RunReport(
+        backend,
+        refused=plan.refused,
+        objects=plan.objects,
+        timings={"build": 0.0, "render": 0.0, "sample": 0.0},
+    )
     log.info("rendering %d samples with %s on %d worker(s)", len(tasks), backend, config.workers)
     start = time.perf_counter()
     progress = tqdm(render_tasks(tasks, config, backend), total=len(tasks), unit="seq", desc="render")
@@ -196,5 +269,6 @@ def render_dataset(
         report.samples += 1
         for key in report.timings:
             report.timings[key] += getattr(outcome.timings, key)
+        report.rejected_views += outcome.timings.rejected_views
     report.seconds = time.perf_counter() - start
     return report

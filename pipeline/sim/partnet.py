@@ -23,15 +23,25 @@ from pipeline.geometry import invert, nearest_point_on_line, transform_points, u
 from pipeline.sim.articulation import CONTINUOUS_RANGE, Articulation
 from pipeline.sim.errors import SimError
 from pipeline.sim.objects import Contact, Operation, SimObject
+from pipeline.sim.real_size import draw_scale, write_scaled_urdf
 
 Array = NDArray[np.float64]
 
-#: PartNet-Mobility ``model_cat`` to this project's category names.
+#: PartNet-Mobility ``model_cat`` to this project's category names (PartNet's meaning kept:
+#: ``storage_furniture`` is not the procedural ``furniture``).
 CATEGORY_NAMES = {
-    "StorageFurniture": "furniture",
+    "StorageFurniture": "storage_furniture",
     "Refrigerator": "fridge",
     "WashingMachine": "washing_machine",
 }
+#: PartNet-Mobility part labels (``semantics.txt``) a person opens in a demonstration; knobs,
+#: buttons, wheels and casters turn or press in place and are not demonstrated.
+OPENABLE_PARTS = frozenset(
+    {"door", "rotation_door", "drawer", "lid", "rotation_lid", "rotation_tray", "shelf"}
+)
+#: Smallest part demonstrated: its mesh's diagonal as a share of the object's largest side (a
+#: door's handle, 9 % of the door, cannot be seen moving in a cloud of the whole door).
+MIN_PART_SHARE = 0.15
 #: How far a continuous joint (no limits) is opened, radians.
 CONTINUOUS_OPENING = math.pi / 2
 
@@ -153,13 +163,32 @@ def _articulation(urdf: Path, modified_ns: int) -> Articulation:
     return Articulation(urdf, urdf.parent.name)
 
 
-def load_object(folder: str | Path, rng: np.random.Generator, max_joints: int = 3) -> SimObject:
-    """The PartNet-Mobility object in ``folder``, with up to ``max_joints`` joints to operate.
+def part_labels(folder: Path) -> dict[str, str]:
+    """Link name -> part label of ``semantics.txt`` (``link_0 hinge door``); empty if the file is absent."""
+    path = folder / "semantics.txt"
+    if not path.is_file():
+        return {}
+    rows = (line.split() for line in path.read_text().splitlines())
+    return {row[0]: row[2] for row in rows if len(row) >= 3}
 
-    Which joints (when it has more) and their order are drawn from ``rng``; parts mounted on
-    another moving part are operated after it.
-    """
-    folder = Path(folder)
+
+def openable_joints(articulation: Articulation, labels: dict[str, str]) -> list[str]:
+    """The movable joints whose part opens (``OPENABLE_PARTS``; any part without labels) and is
+    large enough to be seen moving (``MIN_PART_SHARE``)."""
+    side, meshes = largest_side(articulation), articulation.link_meshes
+
+    def seen(link: str) -> bool:
+        return link in meshes and float(np.linalg.norm(meshes[link].extents)) >= MIN_PART_SHARE * side
+
+    return [
+        name
+        for name, joint in articulation.joints.items()
+        if (not labels or labels.get(joint.child) in OPENABLE_PARTS) and seen(joint.child)
+    ]
+
+
+def _load_checked(folder: Path) -> Articulation:
+    """The folder's articulation as written, every mesh file present, at least one part that opens."""
     urdf = folder / "mobility.urdf"
     if not urdf.is_file():
         raise SimError(folder.name, "URDF file not found", str(urdf))
@@ -167,14 +196,63 @@ def load_object(folder: str | Path, rng: np.random.Generator, max_joints: int = 
     for file in articulation.mesh_files():
         if not file.is_file():
             raise SimError(folder.name, "mesh file missing", str(file))
-    movable = list(articulation.joints)
-    if not movable:
-        raise SimError(folder.name, "no movable joint", str(articulation.path))
+    if not articulation.joints:
+        raise SimError(folder.name, "no movable joint (revolute, continuous or prismatic)", str(urdf))
+    labels = part_labels(folder)
+    if not openable_joints(articulation, labels):
+        moving = sorted({labels.get(joint.child, "?") for joint in articulation.joints.values()})
+        raise SimError(
+            folder.name,
+            f"no part that opens (its joints move only: {', '.join(moving)})",
+            str(folder / "semantics.txt"),
+        )
+    return articulation
+
+
+def refusal(folder: str | Path) -> str | None:
+    """Why the object in ``folder`` cannot be demonstrated (the error, naming folder and file),
+    or None when it can; read before any rendering, so a refused object is counted, not failed."""
+    try:
+        _load_checked(Path(folder))
+    except SimError as error:
+        return str(error)
+    return None
+
+
+def largest_side(articulation: Articulation) -> float:
+    """Largest side of the closed object's axis-aligned bounding box (its own units)."""
+    meshes = articulation.world_meshes(articulation.qpos({}))
+    vertices = np.concatenate([mesh.vertices for mesh in meshes.values()])
+    return float((vertices.max(axis=0) - vertices.min(axis=0)).max())
+
+
+def load_object(
+    folder: str | Path, rng: np.random.Generator, max_joints: int = 3, workdir: Path | None = None
+) -> SimObject:
+    """The PartNet-Mobility object in ``folder``, with up to ``max_joints`` of its parts that
+    open (``OPENABLE_PARTS``) to operate.
+
+    With ``workdir`` the object is given a real size for its category (``real_size``; the
+    scaled URDF is written there), drawn from ``rng``; without it, PartNet's unit scale stays.
+    Which joints (when it has more) and their order are drawn from ``rng``; parts mounted on
+    another moving part are operated after it.
+    """
+    folder = Path(folder)
+    articulation = _load_checked(folder)
+    category = category_of(folder)
+    if workdir is not None:
+        try:
+            scale = draw_scale(category, largest_side(articulation), rng)
+        except ValueError as error:
+            raise SimError(folder.name, str(error), str(articulation.path)) from None
+        scaled = write_scaled_urdf(articulation.path, scale, workdir / f"partnet-{folder.name}.urdf")
+        articulation = Articulation(scaled, folder.name)
+    movable = openable_joints(articulation, part_labels(folder))
     chosen = sorted(rng.choice(movable, size=min(max_joints, len(movable)), replace=False).tolist())
     order = _access_order(articulation, chosen, rng)
     closed_q = articulation.qpos({})
     operations = tuple(_operation(articulation, name, closed_q) for name in order)
-    obj = SimObject(folder.name, category_of(folder), "partnet", articulation.path, articulation, operations)
+    obj = SimObject(folder.name, category, "partnet", articulation.path, articulation, operations)
     obj.front = _front(obj)
     return obj
 

@@ -62,6 +62,11 @@ class SampleSettings:
     """Fewest object points a frame must show; otherwise another camera pose is drawn."""
     camera_attempts: int = 8
     """Camera poses tried before the sample is given up."""
+    min_part_share: float = 0.02
+    """Least share of the object's pixels each operated part must cover in the frames where it
+    is moved; a camera pose that shows a moving part less is rejected and another one drawn."""
+    real_size: bool = True
+    """PartNet-Mobility objects scaled to a real size for their category (``real_size``)."""
 
 
 @dataclass
@@ -71,6 +76,8 @@ class Timings:
     build: float = 0.0
     render: float = 0.0
     sample: float = 0.0
+    rejected_views: int = 0
+    """Camera poses rejected: too few object points, or a moving part barely in view."""
 
 
 @dataclass
@@ -93,13 +100,26 @@ def _rng(task: SampleTask, stream: int) -> np.random.Generator:
     return np.random.default_rng([task.seed, stream, sum(map(ord, task.category))])
 
 
-def build_object(task: SampleTask, workdir: Path, max_joints: int = 3) -> SimObject:
-    """The object of ``task`` (procedural URDFs are written under ``workdir``)."""
+def build_object(task: SampleTask, workdir: Path, max_joints: int = 3, real_size: bool = True) -> SimObject:
+    """The object of ``task`` (procedural URDFs, and PartNet ones at their real size, are
+    written under ``workdir``)."""
     if task.source == "procedural":
         return procedural.generate(task.category, task.seed, workdir)
     if task.source == "partnet":
-        return partnet.load_object(task.folder, _rng(task, 0), max_joints)
+        return partnet.load_object(task.folder, _rng(task, 0), max_joints, workdir if real_size else None)
     raise SimError(task.sample_id, f"unknown source {task.source!r}")
+
+
+def _frame_shows(
+    frame: RenderedFrame, link_labels: NDArray[np.int16], moving: int, settings: SampleSettings
+) -> bool:
+    """Whether ``frame`` shows enough of the object, and of the part joint ``moving`` (1-based) moves."""
+    on_object = frame.link >= 0
+    shown = int(on_object.sum())
+    if shown < settings.min_visible:
+        return False
+    part = int((link_labels[frame.link[on_object]] == moving).sum())
+    return part >= settings.min_part_share * shown
 
 
 def render_sample(
@@ -108,7 +128,7 @@ def render_sample(
     """Render ``task``; raises ``SimError`` naming the object when it cannot be done."""
     timings = Timings()
     start = time.perf_counter()
-    obj = build_object(task, workdir, settings.max_joints)
+    obj = build_object(task, workdir, settings.max_joints, settings.real_size)
     demo = demonstration.plan(obj, settings.frames, _rng(task, 1), settings.min_opening)
     center, radius = obj.bounds()
     moved_by = obj.articulation.moved_by(obj.order)
@@ -128,17 +148,18 @@ def render_sample(
             frames = []
             for f in range(demo.frames):
                 frame = renderer.render(demo.qpos[f], hands[f], world_from_camera)
-                if int((frame.link >= 0).sum()) < settings.min_visible:
+                if not _frame_shows(frame, link_labels, int(demo.held[f]) + 1, settings):
                     break
                 frames.append(frame)
             timings.render += time.perf_counter() - start
             if len(frames) == demo.frames:
                 break
+            timings.rejected_views += 1
         else:
             raise SimError(
                 obj.object_id,
-                f"fewer than {settings.min_visible} object points in view "
-                f"from {settings.camera_attempts} camera poses",
+                f"no camera pose of {settings.camera_attempts} shows {settings.min_visible} object points "
+                f"with each moving part on {settings.min_part_share:.0%} of them",
             )
     finally:
         renderer.unload()

@@ -22,7 +22,7 @@ from pipeline.shards.reader import open_dataset
 from pipeline.shards.torch_dataset import ShardStream
 from pipeline.shards.writer import DatasetWriter
 from pipeline.sim.camera import CameraConfig
-from pipeline.sim.dataset import SimDatasetConfig, plan_tasks, render_dataset
+from pipeline.sim.dataset import SimDatasetConfig, plan_dataset, plan_tasks, render_dataset
 from pipeline.sim.sample import SampleSettings
 from tests.conftest import REPO, require
 from tests.sim.conftest import PARTNET, require_sapien
@@ -35,22 +35,36 @@ def test_plan_splits_per_category_holds_out_furniture_and_keeps_objects_in_one_s
     config = SimDatasetConfig(
         per_category={"microwave": 10, "fridge": 10, "furniture": 4},
         partnet_dirs=(str(PARTNET),),
-        partnet_samples_per_object=3,
-        partnet_split=None,
+        partnet_samples_per_object={"train": 3, "val": 2, "test": 2},
+        partnet_split_ratios={"train": 0.5, "val": 0.0, "test": 0.5},
+        partnet_unseen=("storage_furniture",),
     )
-    tasks = plan_tasks(config)
-    assert len(tasks) == 24 + 8 * 3
+    plan = plan_dataset(config)
+    tasks = plan.tasks
     assert len({t.sample_id for t in tasks}) == len(tasks)
     microwave = [t.split for t in tasks if t.category == "microwave" and t.source == "procedural"]
     assert (microwave.count("train"), microwave.count("val"), microwave.count("test")) == (8, 1, 1)
     assert {t.split for t in tasks if t.category == "furniture"} == {"test"}
-    for folder in {t.folder for t in tasks if t.source == "partnet"}:
-        assert len({t.split for t in tasks if t.folder == folder}) == 1
-    assert {t.split for t in tasks if t.source == "partnet" and t.category != "furniture"} >= {"train"}
+    assert set(plan.objects) == {p.name for p in PARTNET.iterdir() if p.is_dir()} and not plan.refused
+    for object_id, entry in plan.objects.items():
+        samples = [t for t in tasks if t.source == "partnet" and Path(t.folder).name == object_id]
+        assert {t.split for t in samples} == {entry["split"]}
+        assert len(samples) == config.partnet_samples_per_object[entry["split"]]
+        assert (entry["set"] == "unseen") == (entry["category"] == "storage_furniture")
+    assert {e["split"] for e in plan.objects.values() if e["set"] == "unseen"} == {"test"}
+    assert {e["split"] for e in plan.objects.values() if e["set"] == "seen"} == {"train", "test"}
     assert plan_tasks(config) == tasks
     assert plan_tasks(replace(config, seed=1)) != tasks
-    held_out = plan_tasks(replace(config, partnet_split="test"))  # the default: never trained on
-    assert {t.split for t in held_out if t.source == "partnet"} == {"test"}
+
+
+def test_a_partnet_objects_samples_do_not_depend_on_the_other_objects(tmp_path: Path) -> None:
+    kept = require(PARTNET / "7310")
+    (tmp_path / "7310").symlink_to(kept.resolve())
+    alone = SimDatasetConfig(per_category={}, partnet_dirs=(str(tmp_path),))
+    together = replace(alone, partnet_dirs=(str(tmp_path), str(PARTNET.parent / "partnet_mobility_kitchen")))
+    first = [t for t in plan_tasks(alone) if t.folder.endswith("7310")]
+    second = [t for t in plan_tasks(together) if t.folder.endswith("7310")]
+    assert [(t.sample_id, t.seed, t.split) for t in first] == [(t.sample_id, t.seed, t.split) for t in second]
 
 
 def test_unknown_category_is_refused() -> None:
@@ -105,7 +119,7 @@ def _stage_params(tmp_path: Path, **overrides: Any) -> Path:
     block = params["render_sim"]
     block.update(
         per_category={"microwave": 1, "drawer": 1},
-        partnet_samples_per_object=1,
+        partnet_samples_per_object={"train": 1, "val": 1, "test": 1},
         points=128,
         width=160,
         height=120,
@@ -121,7 +135,7 @@ def _stage_params(tmp_path: Path, **overrides: Any) -> Path:
     return path
 
 
-def test_stage_skips_a_broken_object_and_fails_only_past_the_threshold(tmp_path: Path) -> None:
+def test_stage_refuses_a_broken_object_and_fails_only_past_the_threshold(tmp_path: Path) -> None:
     require_sapien()
     objects = tmp_path / "objects"
     shutil.copytree(require(PARTNET / "7310"), objects / "7310")
@@ -132,13 +146,38 @@ def test_stage_skips_a_broken_object_and_fails_only_past_the_threshold(tmp_path:
     lenient = _stage_params(tmp_path / "lenient", partnet_dirs=[str(objects)], max_failure_ratio=0.5)
     result = subprocess.run([*command, str(lenient)], cwd=REPO, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr[-2000:]
-    assert "skipped partnet-12248-0" in result.stderr and victim.name in result.stderr
+    assert "refused PartNet-Mobility object" in result.stderr and victim.name in result.stderr
     data = tmp_path / "lenient" / "data"
     assert open_dataset(data).info.samples == 3  # type: ignore[union-attr]
-    failures = json.loads((data / "meta" / "failures.json").read_text())
-    assert [f["sample_id"] for f in failures] == ["partnet-12248-0"]
+    refused = json.loads((data / "meta" / "refused.json").read_text())
+    assert [r["object_id"] for r in refused] == ["12248"] and victim.name in refused[0]["error"]
+    assert json.loads((data / "meta" / "failures.json").read_text()) == []
+    metrics = json.loads((tmp_path / "lenient" / "metrics.json").read_text())
+    assert (metrics["partnet_refused"], metrics["partnet_objects"], metrics["failed"]) == (1, 1, 0)
+    assert "7310" in json.loads((data / "meta" / "info.json").read_text())["objects"]
+    assert "## Objects by split" in (data / "README.md").read_text()
     assert {p.name for p in (tmp_path / "lenient" / "plots").iterdir()} == {"microwave.png", "drawer.png"}
-    strict = _stage_params(tmp_path / "strict", partnet_dirs=[str(objects)], max_failure_ratio=0.1)
+    # No camera pose shows each moving part on 99 % of the object: every sample fails.
+    strict = _stage_params(tmp_path / "strict", partnet_dirs=[], min_part_share=0.99, max_failure_ratio=0.1)
     result = subprocess.run([*command, str(strict)], cwd=REPO, capture_output=True, text=True)
     assert result.returncode != 0 and "max_failure_ratio" in result.stderr
-    assert open_dataset(tmp_path / "strict" / "data").info.samples == 3  # type: ignore[union-attr]
+    failures = json.loads((tmp_path / "strict" / "data" / "meta" / "failures.json").read_text())
+    assert len(failures) == 2 and all("camera pose" in f["error"] for f in failures)
+
+
+def test_stage_refuses_bad_params_naming_the_key_before_any_work(tmp_path: Path) -> None:
+    command = [sys.executable, "stages/render_sim.py", "--params"]
+    for override, key in [
+        ({"frames": "twelve"}, "render_sim.frames"),
+        ({"per_category": {"microwave": -3}}, "render_sim.per_category.microwave"),
+        ({"per_category": {"toaster": 1}}, "toaster"),
+        ({"backend": "vulkan9"}, "render_sim.backend"),
+        ({"partnet_dirs": "objects"}, "render_sim.partnet_dirs"),
+        ({"colour": True}, "render_sim.colour"),
+    ]:
+        params = _stage_params(tmp_path / key.replace(".", "_"), **override)
+        result = subprocess.run([*command, str(params)], cwd=REPO, capture_output=True, text=True)
+        assert result.returncode != 0, override
+        last = result.stderr.strip().splitlines()[-1]
+        assert str(params) in last and key in last and "Traceback" not in result.stderr, result.stderr
+        assert not (params.parent / "data").exists() and not (params.parent / ".data.staging").exists()

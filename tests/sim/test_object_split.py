@@ -1,0 +1,49 @@
+"""The split of real objects by a hash of their id: stable, in proportion, unseen categories whole."""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import pytest
+
+from pipeline.sim.object_split import hash_share, object_split, split_objects
+
+RATIOS = {"train": 0.6, "val": 0.1, "test": 0.3}
+
+
+def test_adding_objects_moves_no_other_object() -> None:
+    before = {str(i): "fridge" if i % 2 else "oven" for i in range(200)}
+    after = before | {str(i): "box" for i in range(200, 260)}
+    first, second = split_objects(before, RATIOS, salt="1"), split_objects(after, RATIOS, salt="1")
+    assert all(second[k] == split for k, split in first.items())
+    assert split_objects(before, RATIOS, salt="2") != first  # another salt, another split
+
+
+def test_every_category_is_split_in_about_the_ratios() -> None:
+    objects = {f"{category}-{i}": category for category in ("fridge", "oven") for i in range(400)}
+    splits = split_objects(objects, RATIOS)
+    for category in ("fridge", "oven"):
+        counts = Counter(split for key, split in splits.items() if objects[key] == category)
+        for name, share in RATIOS.items():
+            assert abs(counts[name] / 400 - share) < 0.07, (category, counts)
+
+
+def test_unseen_categories_go_whole_to_test() -> None:
+    objects = {str(i): "table" if i < 30 else "fridge" for i in range(100)}
+    splits = split_objects(objects, RATIOS, unseen=("table",))
+    assert {splits[str(i)] for i in range(30)} == {"test"}
+    assert "train" in {splits[str(i)] for i in range(30, 100)}
+
+
+def test_the_hash_is_uniform_and_fixed() -> None:
+    shares = [hash_share(str(i)) for i in range(2000)]
+    assert min(shares) >= 0 and max(shares) < 1 and abs(sum(shares) / len(shares) - 0.5) < 0.03
+    assert hash_share("7310", "1") == hash_share("7310", "1") != hash_share("7310", "")
+    assert object_split("x", {"train": 0.0, "test": 1.0}) == "test"
+
+
+def test_bad_ratios_are_refused() -> None:
+    with pytest.raises(ValueError, match="split ratios"):
+        object_split("x", {"train": 0.5, "tset": 0.5})
+    with pytest.raises(ValueError, match="split ratios"):
+        object_split("x", {"train": -1.0, "test": 2.0})
