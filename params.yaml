@@ -230,9 +230,10 @@ evaluate:
 
 plan:
   # Execution of predicted and true OKSMs by the paper's robot (Sawyer) in SAPIEN.
-  data: data/shards/sim        # its test split's procedural samples are the objects
+  data: data/shards/sim        # its test split's objects, rebuilt as rendered (PartNet ones at their size)
   model: models/sim/pokenet/model.pt
-  per_category: 3              # objects per category (first by sample id)
+  per_category: 3              # procedural test objects per category (first by sample id)
+  partnet_per_category: 2      # PartNet-Mobility test objects per category (seen and unseen), one sample each
   draws: 2                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
   mirror: true                 # each also seen mirrored, as evaluate.mirror
   robot:

@@ -26,34 +26,54 @@ from pipeline.planning.execute import ExecutionConfig
 from pipeline.planning.paths import PathConfig
 from pipeline.planning.pictures import save_sequence
 from pipeline.planning.robot import RobotConfig
-from pipeline.planning.trial import TrialConfig, report, run_trials, summarise
+from pipeline.planning.trial import PLANS, TrialConfig, report, run_trials, summarise_sources
+from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
 from pipeline.stage import open_stage
 
 log = logging.getLogger("plan")
-COLUMNS = ["sample_id", "category", "source", "seed", "camera_pose", "front_yaw", "points", "oksm"]
+COLUMNS = [
+    "sample_id",
+    "object_id",
+    "category",
+    "source",
+    "seed",
+    "camera_pose",
+    "front_yaw",
+    "points",
+    "oksm",
+]
 
 
-def chosen_rows(root: str, per_category: int) -> list[dict[str, Any]]:
-    """The first ``per_category`` procedural test samples of each category, by sample id."""
+def chosen_rows(root: str, per_category: dict[str, int]) -> list[dict[str, Any]]:
+    """Per source (procedural, partnet) the test samples of the first ``per_category[source]``
+    objects of each category, one sample an object, by sample id; PartNet rows carry their folder."""
+    objects = DatasetInfo.read(Path(root)).objects
     rows = []
     for group in open_dataset(root, "test").iter_arrays(COLUMNS):
         for i in range(len(group["sample_id"])):
-            if group["source"][i] == "procedural":
+            if per_category.get(group["source"][i], 0) > 0:
                 rows.append({name: group[name][i] for name in COLUMNS})
     rows.sort(key=lambda row: str(row["sample_id"]))
-    counts: Counter[str] = Counter()
-    kept = []
+    counts: Counter[tuple[str, str]] = Counter()
+    kept, seen = [], set()
     for row in rows:
-        counts[row["category"]] += 1
-        if counts[row["category"]] <= per_category:
-            kept.append(row)
+        key = (str(row["source"]), str(row["category"]))
+        if row["object_id"] in seen or counts[key] >= per_category[key[0]]:
+            continue
+        seen.add(row["object_id"])
+        counts[key] += 1
+        if row["source"] == "partnet":
+            row["folder"] = objects[str(row["object_id"])]["folder"]
+        kept.append(row)
     return kept
 
 
 def main() -> None:
     params = open_stage("plan", __doc__, pins_torch=True).params
-    rows = chosen_rows(params["data"], int(params["per_category"]))
+    per_category = {"procedural": int(params["per_category"]), "partnet": int(params["partnet_per_category"])}
+    rows = chosen_rows(params["data"], per_category)
+    rendered = DatasetInfo.read(Path(params["data"])).provenance["params"]
     model, card = load_checkpoint(params["model"])
     predicted = {}
     for row in rows:
@@ -85,11 +105,13 @@ def main() -> None:
             shader=str(params.get("shader", ExecutionConfig.shader)),
         ),
         pictures=int(params["pictures_per_joint"]),
+        max_joints=int(rendered["max_joints"]),
+        real_size=bool(rendered["partnet_real_size"]),
     )
     workers = int(params["workers"])
     log.info("%d objects, each run with its predicted and its true OKSM, %d at a time", len(rows), workers)
     trials = run_trials(rows, predicted, config, workers)
-    summary = summarise(trials)
+    summary = summarise_sources(trials)
     write_metrics(summary, params["metrics"])
     atomic_write_text(
         params["report"],
@@ -100,8 +122,12 @@ def main() -> None:
     for trial in trials:
         if trial.result.frames:
             save_sequence(trial.result.frames, pictures / trial.result.category)
-    for name, block in summary.items():
-        log.info("%s OKSMs: %s of %d objects succeed", name, block["success"], block["objects"])
+    for source, by_plan in summary.items():
+        for name in PLANS:
+            block = by_plan[name]
+            log.info(
+                "%s, %s OKSMs: %s of %d objects succeed", source, name, block["success"], block["objects"]
+            )
 
 
 if __name__ == "__main__":

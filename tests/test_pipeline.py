@@ -49,11 +49,20 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     (work / "metrics" / "fit_tracks.json").unlink(missing_ok=True)
     for name in ("render_sim", "ingest", "groundtruth"):
         (work / "metrics" / f"{name}.json").unlink(missing_ok=True)
+    realdata = shared / "realdata"
+    objects = tmp_path / "partnet"  # by the hash (salt 1): 7310 train, 100189 test, 22339 a table (unseen)
+    for folder in ("partnet_mobility/7310", "partnet_mobility/100189", "partnet_mobility_kitchen/22339"):
+        (objects / Path(folder).name).parent.mkdir(parents=True, exist_ok=True)
+        (objects / Path(folder).name).symlink_to(require(realdata / folder))
+    (objects / "32354").symlink_to(require(realdata / "partnet_mobility_kitchen" / "32354"))  # refused
+    empty = tmp_path / "more-partnet"  # params name two folders (dvc.yaml's deps)
+    empty.mkdir()
     params = yaml.safe_load((work / "params.yaml").read_text())
-    params["render_sim"].update(  # tiny: two categories, one PartNet sample each, small clouds
+    params["render_sim"].update(  # tiny: two categories, four PartNet objects, small clouds
         per_category={"microwave": 10, "furniture": 1},  # 8 train, 1 val, 1 test
         split_ratios={"train": 0.8, "val": 0.1, "test": 0.1},
-        partnet_samples_per_object=1,
+        partnet_dirs=[str(objects), str(empty)],
+        partnet_samples_per_object={"train": 2, "val": 1, "test": 1},
         points=128,
         width=160,
         height=120,
@@ -77,10 +86,17 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert metrics["accuracy"]["mean"] >= 0.95
     assert (work / "plots" / "fit_tracks" / "tracks.png").stat().st_size > 10_000
     info = DatasetInfo.read(work / "data" / "shards" / "sim")
-    assert info.splits["test"].per_category.get("furniture", 0) >= 1 + 3  # held out: procedural + PartNet
-    assert "furniture" not in info.splits["train"].per_category
-    assert info.samples == 11 + 8
-    assert set(info.splits["train"].per_category) == {"microwave"}  # PartNet: test only
+    assert info.splits["test"].per_category == {"furniture": 1, "microwave": 1, "box": 1, "table": 1}
+    assert info.splits["train"].per_category == {"microwave": 8 + 2}  # procedural and PartNet 7310
+    assert info.samples == 11 + 4
+    assert {k: v["split"] for k, v in info.objects.items()} == {
+        "7310": "train",
+        "100189": "test",
+        "22339": "test",
+    }
+    assert info.objects["22339"]["set"] == "unseen"
+    rendered = json.loads((work / "metrics" / "render_sim.json").read_text())
+    assert (rendered["partnet_objects"], rendered["partnet_refused"]) == (3, 1)
     assert {p.name for p in (work / "plots" / "sim").glob("*.png")} >= {"microwave.png", "furniture.png"}
     assert json.loads((work / "metrics" / "render_sim.json").read_text())["failed"] == 0
     # The real-data path: recorder -> ingest -> ground truth -> score, and the real shards.
@@ -104,15 +120,17 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
         assert (work / "dvclive" / "train" / model / "metrics.json").is_file()
     assert (work / "models" / "real" / "pokenet" / "model.pt").is_file()
     evaluated = json.loads((work / "metrics" / "evaluate" / "pokenet.json").read_text())
-    assert (
-        evaluated["sim_test"]["overall"]["samples"] == 1 and evaluated["partnet"]["overall"]["samples"] == 8
-    )
+    assert evaluated["sim_test"]["overall"]["samples"] == 1
+    assert evaluated["partnet_test"]["overall"]["samples"] == 1 and "box" in evaluated["partnet_test"]
+    assert evaluated["partnet_unseen"]["overall"]["samples"] == 1 and "table" in evaluated["partnet_unseen"]
+    unshrunk = json.loads((work / "metrics" / "evaluate" / "pokenet_unshrunk.json").read_text())
+    assert unshrunk["partnet_test"]["overall"]["samples"] == 1
     assert evaluated["held_out"]["overall"]["samples"] == 1
     assert "| overall | pokenet |" in (work / "reports" / "results.md").read_text()
     paired = json.loads((work / "metrics" / "evaluate" / "paired_pokenet.json").read_text())
-    assert paired["sim_test"]["gru"]["overall"]["samples"] == 1  # sample by sample, the same one
-    assert "| against | microwave |" in (work / "README.md").read_text()
-    assert (work / "plots" / "evaluate" / "paired_sim_test.png").stat().st_size > 10_000
+    assert paired["partnet_test"]["gru"]["overall"]["samples"] == 1  # sample by sample, the same one
+    assert "| against | box |" in (work / "README.md").read_text()
+    assert (work / "plots" / "evaluate" / "paired_partnet_test.png").stat().st_size > 10_000
     # Two runs that differ by their seed: dvc metrics diff shows the numbers that changed.
     _commit(work, "run 1")
     changed = _metrics_diff_after_seed(work, params, 1)
@@ -123,8 +141,11 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert "metrics/evaluate/pokenet.json" not in same, same
     # The plan stage: predicted and true OKSMs executed by the arm, pictures per category.
     planned = json.loads((work / "metrics" / "plan.json").read_text())
-    assert planned["true"]["objects"] == 2 and planned["true"]["success"] >= 0.5
-    assert set(planned["predicted"]["success_by_category"]) == {"microwave", "furniture"}
+    procedural, real = planned["procedural"], planned["partnet"]
+    assert procedural["true"]["objects"] == 2 and procedural["true"]["success"] >= 0.5
+    assert set(procedural["predicted"]["success_by_category"]) == {"microwave", "furniture"}
+    assert real["true"]["objects"] == 2 and set(real["true"]["success_by_category"]) == {"box", "table"}
+    assert "success_ratio" in real
     assert (work / "plots" / "plan" / "microwave" / "strip.png").stat().st_size > 5_000
     # Publishing: push to a local remote, then dvc get and dvc import of the shards.
     remote = tmp_path / "remote"

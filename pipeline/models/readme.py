@@ -62,6 +62,24 @@ def paired_section(paired: dict[str, Any], featured: str, set_name: str) -> list
     return lines
 
 
+def _planning_table(source: str, by_plan: dict[str, Any]) -> list[str]:
+    categories = sorted(by_plan["true"]["success_by_category"])
+    ratio = by_plan.get("success_ratio")
+    lines = [
+        "",
+        f"| {source} objects | overall | " + " | ".join(categories) + " |",
+        "|---|---|" + "---|" * len(categories),
+    ]
+    for name in ("predicted", "true"):
+        block = by_plan[name]
+        cells = [f"{block['success_by_category'].get(c, float('nan')):.2f}" for c in categories]
+        lines.append(f"| {name} | {block['success']:.2f} of {block['objects']} | " + " | ".join(cells) + " |")
+    lines.append(
+        f"| predicted / true | {'-' if ratio is None else f'{ratio:.2f}'} |" + " |" * len(categories)
+    )
+    return lines
+
+
 def results_section(
     evaluated: dict[str, dict[str, Any]],
     planned: dict[str, Any] | None,
@@ -85,21 +103,14 @@ def results_section(
     if section:
         lines += ["", *section]
     if planned:
-        categories = sorted(planned["true"]["success_by_category"])
         lines += [
             "",
             "Planning (`metrics/plan.json`, `reports/plan.md`): share of objects the Sawyer opened "
-            "(every joint to ≥ 90 % of its target, the hand within the deviation threshold):",
-            "",
-            "| OKSM | overall | " + " | ".join(categories) + " |",
-            "|---|---|" + "---|" * len(categories),
+            "(every joint to ≥ 90 % of its target, the hand within the deviation threshold), "
+            "and the predicted OKSMs' success as a share of the true ones':",
         ]
-        for name in ("predicted", "true"):
-            block = planned[name]
-            cells = [f"{block['success_by_category'].get(c, float('nan')):.2f}" for c in categories]
-            lines.append(
-                f"| {name} | {block['success']:.2f} of {block['objects']} | " + " | ".join(cells) + " |"
-            )
+        for source, by_plan in planned.items():
+            lines += _planning_table(source, by_plan)
     lines += ["", f"![A test sample: true axes solid, Pokenet's dashed, numbered by order]({picture})"]
     return "\n".join(lines)
 

@@ -25,13 +25,17 @@ from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import PathConfig, transform_oksm
 from pipeline.planning.robot import RobotConfig
 from pipeline.sim import procedural
+from pipeline.sim.objects import SimObject
+from pipeline.sim.sample import SampleTask, build_object
 from pipeline.workers import spawn_map
 
 log = logging.getLogger(__name__)
 #: The plans each object is executed with.
 PLANS = ("predicted", "true")
-#: What a worker needs of a test sample's row.
-JOB_COLUMNS = ("sample_id", "category", "seed", "camera_pose", "oksm")
+#: What a worker needs of a test sample's row (``folder``: a PartNet object's, else empty).
+JOB_COLUMNS = ("sample_id", "category", "source", "seed", "camera_pose", "oksm", "folder")
+#: Sources whose objects are rebuilt and executed.
+SOURCES = ("procedural", "partnet")
 
 
 @dataclass(frozen=True)
@@ -46,6 +50,10 @@ class TrialConfig:
     """Simulation and success thresholds."""
     pictures: int = 0
     """Pictures per joint of the first execution of each category (0: none)."""
+    max_joints: int = 3
+    """Joints a PartNet object's demonstration operated (as rendered: ``render_sim.max_joints``)."""
+    real_size: bool = True
+    """Whether PartNet objects were rendered at real sizes (``render_sim.partnet_real_size``)."""
 
 
 @dataclass
@@ -54,6 +62,8 @@ class Trial:
 
     sample_id: str
     """The test sample."""
+    source: str
+    """``procedural`` or ``partnet``."""
     plan: str
     """``predicted`` or ``true``."""
     result: ExecutionResult
@@ -81,13 +91,23 @@ class _ObjectJob:
     """Pictures per joint of the predicted execution (0: none)."""
 
 
+def _rebuild(row: dict[str, Any], config: TrialConfig, workdir: Path) -> SimObject:
+    """The row's object as it was rendered (same seed, joints and, for PartNet, size)."""
+    if row["source"] == "procedural":
+        return procedural.generate(str(row["category"]), int(row["seed"]), workdir)
+    task = SampleTask(
+        str(row["sample_id"]), str(row["category"]), "partnet", int(row["seed"]), "test", row["folder"]
+    )
+    return build_object(task, workdir, config.max_joints, config.real_size)
+
+
 def _object_trials(job: _ObjectJob) -> list[Trial]:
     """Both plans of one object, each on a freshly built scene."""
     row, config = job.row, job.config
     trials = []
     try:
         with tempfile.TemporaryDirectory(prefix="oksm-plan-") as workdir:
-            obj = procedural.generate(str(row["category"]), int(row["seed"]), Path(workdir))
+            obj = _rebuild(row, config, Path(workdir))
             world_from_camera = np.asarray(row["camera_pose"], np.float64).reshape(4, 4)
             truth = transform_oksm(oksm_from_dict(row["oksm"]), world_from_camera)
             grasps = [joint.contact_pose for joint in truth.joints]
@@ -104,7 +124,10 @@ def _object_trials(job: _ObjectJob) -> list[Trial]:
                     JointOutcome(used + k, "", plan.joints[used + k].type.value, 0.0, reason="no such handle")
                     for k in range(extra)
                 ]
-                trials.append(Trial(str(row["sample_id"]), plan_name, result, missing=len(grasps) - used))
+                trial = Trial(
+                    str(row["sample_id"]), str(row["source"]), plan_name, result, len(grasps) - used
+                )
+                trials.append(trial)
     except Exception as error:  # named, and in a form any worker can send back (with its traceback)
         name = f"{type(error).__name__}: {error}"
         raise RuntimeError(f"planning trial of {row['sample_id']}: {name}") from error
@@ -115,17 +138,18 @@ def run_trials(
     rows: Iterable[dict[str, Any]], predicted: dict[str, OKSM], config: TrialConfig, workers: int = 1
 ) -> list[Trial]:
     """Execute ``predicted[sample_id]`` (camera frame) and each row's true OKSM on the row's
-    procedural object (rebuilt from its category and seed), ``workers`` objects at a time
-    (each execution builds its own scene, so the outcomes do not depend on ``workers``)."""
+    object (rebuilt from its category and seed, a PartNet one from its ``folder`` too),
+    ``workers`` objects at a time (each execution builds its own scene, so the outcomes do not
+    depend on ``workers``); the grasps are the true handles the demonstration held."""
     jobs, pictured = [], set()
     for row in rows:
-        if row["source"] != "procedural":
-            continue  # PartNet objects: not executed (their handles are not annotated)
+        if row["source"] not in SOURCES:
+            raise ValueError(f"planning trial of {row['sample_id']}: unknown source {row['source']!r}")
         category = str(row["category"])
         pictures = config.pictures if category not in pictured else 0
         if pictures:
             pictured.add(category)
-        kept = {name: row[name] for name in JOB_COLUMNS}  # not the clouds: the workers rebuild the object
+        kept = {name: row.get(name, "") for name in JOB_COLUMNS}  # not the clouds: workers rebuild it
         jobs.append(_ObjectJob(kept, predicted[row["sample_id"]], config, pictures))
     trials: list[Trial] = []
     for found in spawn_map(_object_trials, jobs, workers):
@@ -143,6 +167,20 @@ def run_trials(
 
 def _rate(values: list[bool]) -> float:
     return round(float(np.mean(values)), 4) if values else float("nan")
+
+
+def summarise_sources(trials: list[Trial]) -> dict[str, Any]:
+    """Per source with trials (procedural, partnet): ``summarise``, and for each the predicted
+    OKSMs' success as a share of the true ones' (``success_ratio``)."""
+    summary: dict[str, Any] = {}
+    for source in SOURCES:
+        chosen = [t for t in trials if t.source == source]
+        if chosen:
+            block = summarise(chosen)
+            true = block["true"]["success"]
+            block["success_ratio"] = round(block["predicted"]["success"] / true, 4) if true else None
+            summary[source] = block
+    return summary
 
 
 def summarise(trials: list[Trial]) -> dict[str, Any]:

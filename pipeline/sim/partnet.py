@@ -173,8 +173,9 @@ def part_labels(folder: Path) -> dict[str, str]:
 
 
 def openable_joints(articulation: Articulation, labels: dict[str, str]) -> list[str]:
-    """The movable joints whose part opens (``OPENABLE_PARTS``; any part without labels) and is
-    large enough to be seen moving (``MIN_PART_SHARE``)."""
+    """The movable joints whose part opens (``OPENABLE_PARTS``; a part ``labels`` do not name,
+    as in edited objects whose links were renamed, counts as one) and is large enough to be
+    seen moving (``MIN_PART_SHARE``)."""
     side, meshes = largest_side(articulation), articulation.link_meshes
 
     def seen(link: str) -> bool:
@@ -183,7 +184,7 @@ def openable_joints(articulation: Articulation, labels: dict[str, str]) -> list[
     return [
         name
         for name, joint in articulation.joints.items()
-        if (not labels or labels.get(joint.child) in OPENABLE_PARTS) and seen(joint.child)
+        if (joint.child not in labels or labels[joint.child] in OPENABLE_PARTS) and seen(joint.child)
     ]
 
 

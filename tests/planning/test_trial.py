@@ -9,21 +9,26 @@ import numpy as np
 from pipeline.oksm import oksm_to_dict
 from pipeline.planning.paths import PathConfig
 from pipeline.planning.robot import RobotConfig
-from pipeline.planning.trial import TrialConfig, run_trials, summarise
+from pipeline.planning.trial import TrialConfig, run_trials, summarise, summarise_sources
 from pipeline.sim import demonstration, procedural
 from pipeline.sim.labels import camera_oksm
+from pipeline.sim.sample import SampleTask, build_object
 from tests.conftest import require
 from tests.planning.test_execute import SAWYER
-from tests.sim.conftest import require_sapien
+from tests.sim.conftest import PARTNET, require_sapien
 
 
 def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
-    """Two microwaves and a PartNet row (skipped), each planned with its true OKSM as the
-    prediction: two worker processes give the trials of one, in row order (no pictures: a
-    process's first picture costs SAPIEN about 25 s on the CPU driver; the pipeline test takes
-    them with two workers)."""
+    """Two procedural microwaves and a PartNet one at its real size (rebuilt from its folder and
+    seed), each planned with its true OKSM as the prediction: two worker processes give the
+    trials of one, in row order (no pictures: a process's first picture costs SAPIEN about
+    25 s on the CPU driver; the pipeline test takes them with two workers)."""
     require_sapien()
     rows, predicted = [], {}
+    folder = require(PARTNET / "7310")
+    task = SampleTask("partnet-7310-0", "microwave", "partnet", 3, "test", str(folder))
+    real = build_object(task, tmp_path, 3, real_size=True)
+    real_truth = camera_oksm(real, demonstration.plan(real, 12, np.random.default_rng(3), 0.4), np.eye(4))
     for seed in (0, 1):
         obj = procedural.generate("microwave", seed, tmp_path)
         demo = demonstration.plan(obj, 12, np.random.default_rng(seed), 0.4)
@@ -40,7 +45,9 @@ def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
             }
         )
         predicted[sample_id] = truth
-    rows.insert(1, {**rows[0], "sample_id": "partnet-7128", "source": "partnet"})
+    partnet_row = {"sample_id": task.sample_id, "source": "partnet", "seed": 3, "folder": str(folder)}
+    rows.insert(1, {**rows[0], **partnet_row, "oksm": oksm_to_dict(real_truth)})
+    predicted[task.sample_id] = real_truth
     short = PathConfig(step_deg=3.0, target_deg=30.0)  # doors opened 30° in 3° steps
     config = TrialConfig(robot=RobotConfig(urdf=str(require(SAWYER))), paths=short)
     alone = run_trials(rows, predicted, config, workers=1)
@@ -48,6 +55,8 @@ def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
     assert [(t.sample_id, t.plan) for t in together] == [
         ("microwave-0", "predicted"),
         ("microwave-0", "true"),
+        ("partnet-7310-0", "predicted"),
+        ("partnet-7310-0", "true"),
         ("microwave-1", "predicted"),
         ("microwave-1", "true"),
     ]
@@ -55,4 +64,12 @@ def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
     for one, two in zip(alone, together, strict=True):
         assert [vars(j) for j in one.result.joints] == [vars(j) for j in two.result.joints]
     assert summarise(alone) == summarise(together)
-    assert summarise(together)["true"]["success"] == 1.0
+    by_source = summarise_sources(together)
+    assert (
+        by_source["procedural"]["true"]["success"] == 1.0 and by_source["procedural"]["true"]["objects"] == 2
+    )
+    assert by_source["partnet"]["true"]["objects"] == 1 and by_source["partnet"]["success_ratio"] in (
+        None,
+        1.0,
+    )
+    assert [j.target > 0 for t in together if t.source == "partnet" for j in t.result.joints]

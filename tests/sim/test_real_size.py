@@ -87,6 +87,7 @@ def test_objects_without_a_part_that_opens_are_refused_by_name(tmp_path: Path) -
     door = partnet.load_object(require(PARTNET / "8867"), np.random.default_rng(0), 3)
     assert [op.joint for op in door.operations] == ["joint_1"]  # the door, not its handle
     assert partnet.refusal(require(KITCHEN / "101773")) is None  # an oven: a door among its knobs
+    assert partnet.refusal(require(KITCHEN / "10144")) is None  # links renamed: semantics.txt names none
     oven = partnet.load_object(KITCHEN / "101773", np.random.default_rng(0), 3)
     assert [op.joint for op in oven.operations] == ["joint_0"]  # the door, never a knob or a button
     broken = tmp_path / "7310"
