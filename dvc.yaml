@@ -14,6 +14,7 @@ stages:
       - pipeline/fitting
       - pipeline/geometry
       - pipeline/oksm
+      - pipeline/schemas
       - pipeline/shards
       - ${fit_tracks.tracks_dir}
     params:
@@ -41,8 +42,7 @@ stages:
       - pipeline/oksm
       - pipeline/shards
       - pipeline/sim
-      - schemas/sequence.v2.json
-      - schemas/oksm.v1.json
+      - pipeline/schemas
       - ${render_sim.partnet_dirs[0]}
       - ${render_sim.partnet_dirs[1]}
     params:
@@ -70,6 +70,7 @@ stages:
       - pipeline/oksm
       - pipeline/recorder
       - pipeline/recordings
+      - pipeline/schemas
       - pipeline/shards
       - pipeline/sim
     params:
@@ -92,6 +93,7 @@ stages:
       - pipeline/geometry
       - pipeline/oksm
       - pipeline/recordings
+      - pipeline/schemas
       - pipeline/shards
       - ${ingest.folders[0]}
     params:
@@ -117,6 +119,7 @@ stages:
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
+      - pipeline/schemas
       - pipeline/shards
       - pipeline/sim
       - ${groundtruth.frames}
@@ -143,6 +146,7 @@ stages:
       - pipeline/oksm
       - pipeline/recorder
       - pipeline/recordings
+      - pipeline/schemas
       - pipeline/shards
       - pipeline/sim
       - ${score_groundtruth.groundtruth}
@@ -169,7 +173,7 @@ stages:
       - pipeline/oksm
       - pipeline/shards
       - pipeline/sim
-      - schemas/sequence.v2.json
+      - pipeline/schemas
       - ${shard_real.frames}
       - ${shard_real.groundtruth}
     params:
@@ -191,6 +195,7 @@ stages:
       - pipeline/workers.py
       - pipeline/geometry
       - pipeline/models
+      - pipeline/schemas
       - pipeline/shards
       - ${train.data}
     params:
@@ -213,6 +218,7 @@ stages:
       - pipeline/workers.py
       - pipeline/geometry
       - pipeline/models
+      - pipeline/schemas
       - pipeline/shards
       - ${finetune.init}
       - ${finetune.data}
@@ -238,6 +244,7 @@ stages:
       - pipeline/geometry
       - pipeline/models
       - pipeline/oksm
+      - pipeline/schemas
       - pipeline/shards
       - pipeline/sim
       - ${train.output}/pokenet
@@ -271,6 +278,7 @@ stages:
       - pipeline/models
       - pipeline/oksm
       - pipeline/planning
+      - pipeline/schemas
       - pipeline/shards
       - pipeline/sim
       - ${plan.model}

@@ -34,7 +34,7 @@ render_sim:
                                #   seen category of more than one object (salt "" left no box in test)
   partnet_unseen: [table]      # kept out of training whole: tables hold drawers and doors as storage
                                #   furniture does, on other frames; 13 objects, the most after storage furniture
-  partnet_samples_per_object: {train: 6, val: 4, test: 4}
+  partnet_samples_per_object: {train: 18, val: 4, test: 4}  # many demonstrations of each training object
   partnet_real_size: true      # scaled to the sizes of pipeline/sim/real_size.py (PartNet's are unit scale)
   frames: 12                   # frames per demonstration (joints open one after another)
   points: 1024                 # points per frame after farthest-point sampling (open3d)
@@ -50,6 +50,7 @@ render_sim:
   min_opening: 0.4             # smallest target opening, share of a joint's range
   max_joints: 3                # most joints per demonstration
   min_part_share: 0.02         # a moving part covers at least this share of the object's pixels, else another view
+  object_attempts: 4           # PartNet: joints and order drawn again (next seed) when no view shows a moving part
   backend: auto                # auto (SAPIEN if a Vulkan device works, else Open3D), sapien, open3d
   workers: 2                   # render processes
   max_failure_ratio: 0.05      # the stage fails when more samples than this share fail
@@ -82,14 +83,11 @@ record:
 
 ingest:
   folders: [data/raw/sim]      # session folders (with rig.json) are found under these
-  cameras: null                # null: found by message type; else [{image, depth, info}, {...}]
+  cameras: null                # null: found by message type; else [{image, depth, info}, {...}], camera 1 first
   pair_tolerance_ms: 10.0      # largest stamp gap between the cameras' frames of a pair
   strict: false                # true: a refused session fails the stage
-  compression: {default: lz4, rgb: none}  # Parquet codecs of the frame tables: one codec (lz4, zstd,
-                               #   snappy, none) or one per column, default for the rest. The colour images raw:
-                               #   lz4 saves 5 % of the recorder's at most of its cost; without it the stage ingests
-                               #   at 558 against 330 MB/s for 4.6 % bigger tables (README, "Recordings"); zstd:
-                               #   28 % smaller than lz4, 1.7x slower; none: 2.2-2.6x faster, 14 % bigger
+  compression: {default: lz4, rgb: none}  # Parquet codecs of the frame tables: one (lz4, zstd, snappy, none)
+                               #   or one per column; the colour images raw: lz4 saves little on them and paces the write
   output: data/frames
   metrics: metrics/ingest.json
 
@@ -118,55 +116,36 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 80                   # 2720 steps of 16 over the 546 training samples (288 procedural, 258 PartNet)
+  epochs: 42                   # about 2700 steps of 16 over the 1050 training samples (288 procedural, 762 PartNet)
   batch_size: 16
   encoder: [64, 64, 128]       # widths of the per-point MLP's layers (the last is the frame feature's), every model:
-                               #   a training step 93 against 161 ms at [64, 128, 256] (the default until 2026-12-18),
-                               #   side by side; Pokenet sim_test 1.5° / 4.6 cm against 2.0° / 4.3 cm (the default runs)
-  points: 128                  # points per frame the model sees (a random subset of the shards' 1024): 128
-                               #   steps twice as fast as 256, and twice the steps beat twice the points
-                               #   (both cues: sim_test 5.8° / 6.2 cm against 5.2° / 9.4 cm at 256 and 50 epochs)
-  motion_cues:                 # per model, the motion channels each point carries besides itself (networks.with_motion):
+                               #   the per-point MLP is most of a training step (reports/experiments.md)
+  points: 128                  # points per frame the model sees, a random subset of the shards' 1024: half the
+                               #   step time of 256, and more steps beat more points in the same minutes
+  motion_cues:                 # per model, the motion channels each point carries (networks.with_motion):
     pokenet: [first]           #   first: offset from the nearest point of frame 0; before: from that of the frame before
-                               #   (at 1800 steps on 128 points, 300 extra objects: first 3.8° / 5.9 cm, order 0.90;
-                               #   first and before 5.0° / 6.6 cm, order 0.88)
     gru: [first]               # the ablation keeps Pokenet's inputs
-    screwnet: [first]          # 5.7° on sim_test against 14.6° with both (drawers 8° against 68°), side by side
+    screwnet: [first]          # with both cues ScrewNet* takes drawers' slides for vertical axes
   direction_shrink: 0.3        # Pokenet and the GRU: direction components under about this share of the length
                                #   pulled smoothly to zero (networks.shrink_small_components), so that axes along the
-                               #   object frame come out exact; 0 turns it off. Pokenet axis 1, sim_test and 300 fresh
-                               #   objects, with the refined front (2026-12-20): 0.3 0.27° / 4.0 cm and 0.17° / 4.2 cm
-                               #   with the raw direction term (losses.py), 0.27° / 3.8 and 0.26° / 4.1 without it,
-                               #   0.2 0.39° / 3.7 and 0.33° / 4.1; before the lid front 0.2 1.21° / 4.15 cm and 1.20° /
-                               #   4.39 cm, 0.1 1.16° / 4.80 and 1.99° / 5.17 (README, Models); before the 2026-12-18
-                               #   encoder 0.05 2.6°, 0 3.3°
-  dropout: 0.0                 # Pokenet's transformer and the GRU between its layers (ScrewNet*'s LSTM has none);
-                               #   0.1 until 2026-12-20. Three seeds each, every model at it, axis 1, sim_test /
-                               #   300 fresh objects: Pokenet 0.93° / 4.27 cm and 1.35° / 4.58 cm, ahead of both
-                               #   baselines in 3.3 and 5.0 of 6 categories, against 1.02° / 4.26 cm and 1.30° /
-                               #   4.55 cm, 2.7 and 4.0 at 0.1 (README, "No dropout"); the GRU 4.0° / 9.0 cm
-                               #   against 7.0° / 11.0 cm on sim_test
-  ema_decay: 0.995             # every model: the weights validated and kept are an exponential moving average of
-                               #   the trained ones (torch AveragedModel; half-life 138 steps, 8 epochs); 0: the raw
-                               #   weights. Pokenet with shrink 0.2: 1.19° / 4.07 cm and 1.18° / 4.30 cm (above: 0)
-  learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay (Pokenet at 0.002:
-                               #   sim_test 3.2° against 1.2°; at 0.003 it did not train)
+                               #   object frame come out exact; 0 turns it off (evaluate.unshrunk scores without it)
+  dropout: 0.0                 # Pokenet's transformer and the GRU between its layers: the augmentation and the
+                               #   weight average regularise; each model trains the network it keeps
+  ema_decay: 0.995             # the weights validated and kept are an exponential moving average of the trained
+                               #   ones (torch AveragedModel; half-life 138 steps); 0: the raw weights
+  learning_rate: 0.001         # AdamW peak, after a linear warm-up, then cosine decay
   weight_decay: 0.0001
   warmup_share: 0.05           # share of the steps spent warming up
   clip_norm: 1.0               # gradient clipping (global norm)
-  cache_mb: 2000               # decoded shards kept in memory across epochs, per split (the default train
-                               #   split is 42 MB): the same batches without a Parquet decode each epoch
+  cache_mb: 2000               # decoded shards kept in memory across epochs, per split: no Parquet decode each epoch
   seed: 0                      # weights, shuffle and augmentations
   workers: 3                   # models trained at once, each in its own process (1: one after another)
-  threads: 1                   # torch threads of each training (0: torch's default, one per core). Fixed,
-                               #   so that the weights are the same on any machine (with torch's AVX2 kernels,
-                               #   which every torch entry point asks for: pipeline/kernels.py); on 2 cores three
-                               #   trainings of one thread side by side took 76 s against 120 s for the
-                               #   same three one after another on two threads (benchmarks/train_workers.py)
+  threads: 1                   # torch threads of each training (0: one per core): one thread each gives the same
+                               #   weights on any machine (with the AVX2 kernels of pipeline/kernels.py), and three
+                               #   side by side beat one after another on 2 cores (benchmarks/train_workers.py)
   loss:                        # λ of each term (the paper's six, plus the type term)
     direction: 1.0
-    position: 2.0              # Pokenet at 2394 steps, before the direction shrink: sim_test 3.3° / 4.1 cm,
-                               #   300 fresh objects 3.3° / 4.4 cm; at 1.0: 2.5° / 5.3 and 2.9° / 5.0 (side by side)
+    position: 2.0              # twice the others: positions were the weaker half of the error
     order: 1.0
     dof: 1.0
     state: 1.0
@@ -214,14 +193,9 @@ evaluate:
   held_out: [furniture]
   points: null                 # points per frame; null: as many as each model was trained on (analytic: 256)
   draws: 2                     # point subsets of each frame a model sees, its predictions combined (sign-aligned
-                               #   means); over four subset seeds (--seed of oksm evaluate, 300 objects) Pokenet's
-                               #   overall moved by 0.05° / 0.04 cm (sd) at four draws against 0.11° / 0.11 cm at one
+                               #   means): a score owes less to the points drawn
   mirror: true                 # each subset also seen mirrored left to right (as training does half the time), the
-                               #   prediction turned back and combined: two draws mirrored are the passes of four draws
-                               #   plain and do better, sim_test axis 1 Pokenet 1.08° / 4.58 cm against 1.46° / 4.60,
-                               #   GRU 1.66° / 8.47 against 2.38° / 8.84, ScrewNet* 1.31° / 4.72 against 1.44° / 5.07;
-                               #   300 fresh objects, three seeds: Pokenet 2.05° / 4.67 against 2.21° / 4.75, ScrewNet*
-                               #   2.26° / 5.11 against 2.76° / 5.23 (four draws mirrored: Pokenet sim_test 1.06°)
+                               #   prediction turned back and combined: two mirrored draws cost four plain ones and do better
   unshrunk: [pokenet, gru]     # also scored with the direction shrink off (<model>_unshrunk): what it buys
   featured: pokenet            # the model drawn in the sample pictures
   metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares

@@ -32,7 +32,7 @@ from pipeline.kernels import pin_cpu_kernels
 from pipeline.models.augment import augment
 from pipeline.models.job import new_model, train_config
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import ENCODER_WIDTHS, LEGACY_ENCODER_WIDTHS, build_model, with_motion
+from pipeline.models.networks import ENCODER_WIDTHS, build_model, with_motion
 from pipeline.models.predict import predict
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.models.train import TrainConfig, batches, iterate_batches
@@ -90,6 +90,10 @@ def pooling_ms(features: torch.Tensor, use_max: bool, runs: int = 20) -> float:
             elapsed += time.perf_counter() - start
         features.grad = None
     return elapsed / runs * 1000
+
+
+#: The per-point MLP the default encoder is timed against: each layer twice as wide.
+WIDER_ENCODER = (64, 128, 256)
 
 
 def main() -> None:
@@ -165,13 +169,13 @@ def main() -> None:
         f"pooling over {points} points x {channels} channels, {clouds} clouds, forward + backward: "
         f"amax {with_amax:.1f} ms, max {with_max:.1f} ms (the encoder's, {with_amax / with_max:.1f}x faster)"
     )
-    if encoder != LEGACY_ENCODER_WIDTHS:
+    if encoder != WIDER_ENCODER:
         torch.manual_seed(0)
-        wider = training_rate(build_model("pokenet", frames, cues, encoder=LEGACY_ENCODER_WIDTHS), made)
+        wider = training_rate(build_model("pokenet", frames, cues, encoder=WIDER_ENCODER), made)
         torch.manual_seed(0)
         narrow = training_rate(build_model("pokenet", frames, cues, encoder=encoder), made)
         print(
-            f"Pokenet's per-point MLP {list(LEGACY_ENCODER_WIDTHS)} against {list(encoder)} (train.encoder): "
+            f"Pokenet's per-point MLP {list(WIDER_ENCODER)} against {list(encoder)} (train.encoder): "
             f"{wider:.0f} against {narrow:.0f} samples/s ({narrow / wider:.2f}x)"
         )
 

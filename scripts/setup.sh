@@ -38,7 +38,15 @@ if [ ! -f "$mesa/lvp_icd.json" ] && command -v apt-get >/dev/null; then
   echo "setup: fetching Mesa lavapipe (bookworm-backports) into $mesa"
   apt_dir=$(mktemp -d)
   mkdir -p "$apt_dir/lists/partial" "$apt_dir/cache/archives/partial" "$mesa"
-  echo "deb http://deb.debian.org/debian bookworm-backports main" > "$apt_dir/sources.list"
+  # The machine's own Debian mirror (deb822 .sources or one-line .list), not a host named here.
+  mirror=$({ grep -hE '^[[:space:]]*URIs:' /etc/apt/sources.list.d/*.sources 2>/dev/null | awk '{print $2}'
+             grep -hE '^[[:space:]]*deb[[:space:]]' /etc/apt/sources.list /etc/apt/sources.list.d/*.list 2>/dev/null |
+               awk '{for (i = 2; i <= NF; i++) if ($i ~ /^[a-z+]+:\/\//) {print $i; break}}'
+           } | grep -v -- '-security' | head -1 || true)
+  if [ -z "$mirror" ]; then
+    echo "setup: no Debian mirror in the machine's apt sources; cannot fetch Mesa from bookworm-backports" >&2
+  fi
+  echo "deb ${mirror:-none} bookworm-backports main" > "$apt_dir/sources.list"
   apt_options=(-o "Dir::Etc::SourceList=$apt_dir/sources.list" -o Dir::Etc::SourceParts=/dev/null
                -o "Dir::State::Lists=$apt_dir/lists" -o "Dir::Cache=$apt_dir/cache")
   if apt-get "${apt_options[@]}" update -qq && (cd "$apt_dir" && apt-get "${apt_options[@]}" download -qq mesa-vulkan-drivers/bookworm-backports 2>/dev/null); then

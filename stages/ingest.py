@@ -15,8 +15,8 @@ from pathlib import Path
 
 from pipeline.evaluation import write_metrics
 from pipeline.recordings.formats import RecordingError
-from pipeline.recordings.frames import check_frame_compression, ingest_session
-from pipeline.recordings.ingest import CameraTopics, IngestConfig
+from pipeline.recordings.frames import ingest_session
+from pipeline.recordings.ingest_params import IngestParams
 from pipeline.recordings.sessions import find_sessions
 from pipeline.shards.provenance import Provenance
 from pipeline.stage import open_stage
@@ -26,23 +26,17 @@ log = logging.getLogger("ingest")
 
 def main() -> None:
     stage = open_stage("ingest", __doc__)
-    params, args = stage.params, stage.args
-    cameras = params.get("cameras")
-    config = IngestConfig(
-        cameras=tuple(CameraTopics(**c) for c in cameras) if cameras else None,  # type: ignore[arg-type]
-        pair_tolerance_ms=float(params["pair_tolerance_ms"]),
-    )
-    compression = params["compression"]
-    try:
-        check_frame_compression(compression)
-    except ValueError as error:
-        raise SystemExit(f"{args.params}: ingest.{error}") from None
-    output = Path(params["output"])
+    params, typed = stage.params, stage.typed(IngestParams)
+    config, compression = typed.config(), typed.compression
+    sessions = find_sessions(list(typed.folders))
+    if not sessions:
+        raise SystemExit(f"ingest: no session (a folder holding rig.json) under {', '.join(typed.folders)}")
+    output = Path(typed.output)
     shutil.rmtree(output, ignore_errors=True)
     output.mkdir(parents=True)
     report: dict[str, object] = {}
     failed = 0
-    for session in find_sessions(list(params["folders"])):
+    for session in sessions:
         provenance = Provenance.collect(params=params)
         try:
             result = ingest_session(session, config, output, provenance, compression)
@@ -64,10 +58,11 @@ def main() -> None:
             "demo_frames": sum(r["recordings"]["demo"]["frames"] for r in done),
             "mb_per_s": sum(r["mb_per_s"] for r in done) / len(done) if done else 0.0,
         },
-        params["metrics"],
+        typed.metrics,
     )
-    if failed and params.get("strict"):
-        raise SystemExit(f"ingest: {failed} session(s) refused (strict: true); see {params['metrics']}")
+    if failed and (typed.strict or failed == len(report)):
+        why = "strict: true" if typed.strict else "every session"
+        raise SystemExit(f"ingest: {failed} session(s) refused ({why}); see {output / 'report.json'}")
 
 
 if __name__ == "__main__":

@@ -96,11 +96,21 @@ def _load() -> dict[str, tuple[Path, list[Path]]]:
 STAGES = _load()
 
 
+#: Data files the code reads at run time: a stage that imports the key reads the folder.
+READ_BY = {Path("pipeline/shards/schema.py"): Path("pipeline/schemas")}
+
+
+def used_files(script: Path) -> set[Path]:
+    """What running ``script`` reads of the project: its import closure and the data files it loads."""
+    closure = import_closure(script)
+    return closure | {folder for module, folder in READ_BY.items() if module in closure}
+
+
 @pytest.mark.parametrize("stage", sorted(STAGES))
 def test_every_imported_file_is_a_dep(stage: str) -> None:
     script, deps = STAGES[stage]
-    missing = uncovered(import_closure(REPO / script), deps)
-    assert not missing, f"dvc.yaml: stage {stage} imports files its deps do not cover: {missing}"
+    missing = uncovered(used_files(REPO / script), deps)
+    assert not missing, f"dvc.yaml: stage {stage} uses files its deps do not cover: {missing}"
 
 
 def test_a_planted_missing_dep_is_found() -> None:

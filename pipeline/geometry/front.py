@@ -9,8 +9,7 @@ between two faces, would pull it off). Of the two faces turned towards the camer
 - where a lid opened (points new in the last frame rise above frame 0's top, which doors and
   drawers never make), the front is the face whose normal the lid's normals share, so that
   a lid's hinge comes out along the frame's y whichever side the camera saw the box from
-  (the face facing the camera most directly, taken before 2026-12-20, was a quarter turn off
-  beyond 45°: two-lid boxes came out with their hinges along x or y by viewpoint);
+  (the face facing the camera most directly is a quarter turn off beyond 45°);
 - else motion tells where it can: the face along which the most frame-0 points move away
   during the demonstration (doors and drawers are on the front);
 - else the face most directly facing the camera is taken.
@@ -58,8 +57,8 @@ def front_yaw(
     ``decisive_share`` of all moved points and twice those along the other candidate. Faces
     found on a later frame are not tested by motion: the face nearest the camera is taken.
     Clouds of more than ``max_points`` are strided down to about that many. The shards'
-    1024-point clouds are taken whole: strided to 512 (the default until 2026-12-20) a
-    laptop's thin faces kept too few normals (its yaw up to 2.6° off, against 0.8°)."""
+    1024-point clouds are taken whole: strided to 512, a laptop's thin faces keep too few
+    normals."""
     clouds = np.asarray(sequence, np.float64)
     clouds = clouds.reshape((1, *clouds.shape) if clouds.ndim == 2 else clouds.shape)
     clouds = clouds[:, :: max(1, clouds.shape[1] // max_points)]

@@ -37,7 +37,7 @@ def model_card(
         "parameters": result.get("parameters"),
         "seconds": result.get("seconds"),
         "device": str(result.get("device")),
-        "torch": torch.__version__,
+        "torch": str(torch.__version__),  # a plain str: checkpoints are read weights-only
         "cpu_kernels": torch.backends.cpu.get_cpu_capability(),  # pipeline.kernels
         "python": platform.python_version(),
         "git_commit": git_commit(),

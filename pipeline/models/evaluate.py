@@ -177,6 +177,13 @@ def unseen_categories(root: str | Path) -> set[str]:
     return {entry["category"] for entry in objects.values() if entry.get("set") == "unseen"}
 
 
+def _source_and_categories(
+    source: str, categories: set[str], inside: bool
+) -> Callable[[dict[str, Any]], bool]:
+    """Rows of ``source`` whose category is (``inside``) or is not among ``categories``."""
+    return lambda row: bool(row["source"] == source and (row["category"] in categories) == inside)
+
+
 def default_test_sets(sim: str | Path, real: str | Path, held_out: tuple[str, ...]) -> list[TestSet]:
     """The sets that decide: PartNet-Mobility test objects of the categories trained on
     (``partnet_test``) and of the category kept out (``partnet_unseen``), the recordings' test
@@ -184,23 +191,9 @@ def default_test_sets(sim: str | Path, real: str | Path, held_out: tuple[str, ..
     the held-out ones (``held_out``), the regression checks."""
     unseen = unseen_categories(sim)
     return [
-        TestSet(
-            "partnet_test",
-            str(sim),
-            "test",
-            lambda r: r["source"] == "partnet" and r["category"] not in unseen,
-        ),
-        TestSet(
-            "partnet_unseen", str(sim), "test", lambda r: r["source"] == "partnet" and r["category"] in unseen
-        ),
-        TestSet(
-            "sim_test",
-            str(sim),
-            "test",
-            lambda r: r["source"] == "procedural" and r["category"] not in held_out,
-        ),
-        TestSet(
-            "held_out", str(sim), "test", lambda r: r["source"] == "procedural" and r["category"] in held_out
-        ),
+        TestSet("partnet_test", str(sim), "test", _source_and_categories("partnet", unseen, False)),
+        TestSet("partnet_unseen", str(sim), "test", _source_and_categories("partnet", unseen, True)),
+        TestSet("sim_test", str(sim), "test", _source_and_categories("procedural", set(held_out), False)),
+        TestSet("held_out", str(sim), "test", _source_and_categories("procedural", set(held_out), True)),
         TestSet("recordings", str(real), "test"),
     ]

@@ -21,7 +21,7 @@ from torch import nn
 from pipeline.models.augment import AugmentConfig
 from pipeline.models.card import data_hashes, model_card, write_card
 from pipeline.models.losses import LossWeights
-from pipeline.models.networks import DIRECTION_SHRINK, DROPOUT, ENCODER_WIDTHS, MOTION_CUES, build_model
+from pipeline.models.networks import build_model
 from pipeline.models.train import TrainConfig, device, load_checkpoint, save_checkpoint, train
 from pipeline.workers import spawn_map
 
@@ -50,13 +50,17 @@ def train_config(params: dict[str, Any], model: str) -> TrainConfig:
 def new_model(params: dict[str, Any], kind: str, frames: int) -> nn.Module:
     """A freshly initialised ``kind`` model as a ``train`` params block describes it: the motion
     channels it reads (``motion_cues``), ``direction_shrink``, ``encoder`` and ``dropout``."""
+    missing = [key for key in ("motion_cues", "direction_shrink", "encoder", "dropout") if key not in params]
+    if missing or kind not in params["motion_cues"]:
+        absent = ", ".join(f"train.{key}" for key in missing) or f"train.motion_cues.{kind}"
+        raise SystemExit(f"params.yaml: {absent} missing (every model's recipe is named in params)")
     return build_model(
         kind,
         frames,
-        tuple(params.get("motion_cues", {}).get(kind, MOTION_CUES)),
-        float(params.get("direction_shrink", DIRECTION_SHRINK)),
-        tuple(params.get("encoder", ENCODER_WIDTHS)),
-        float(params.get("dropout", DROPOUT)),
+        tuple(params["motion_cues"][kind]),
+        float(params["direction_shrink"]),
+        tuple(params["encoder"]),
+        float(params["dropout"]),
     )
 
 

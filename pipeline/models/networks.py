@@ -45,6 +45,8 @@ class Prediction:
 #: Motion cues a point may carry (``with_motion``): its offset from the nearest point of frame 0
 #: (how far its part has come) and from the nearest point of the frame before (what moves now).
 MOTION_CUES = ("first", "before")
+#: The cues a model reads unless told otherwise (``train.motion_cues`` names them per model).
+DEFAULT_CUES = ("first",)
 
 
 #: Default ``direction_shrink`` of Pokenet's direction head (see ``shrink_small_components``).
@@ -53,14 +55,10 @@ DIRECTION_SHRINK = 0.3
 #: Default widths of the per-point MLP's layers (``PointNetEncoder``; ``train.encoder``); the
 #: last is the feature's.
 ENCODER_WIDTHS = (64, 64, 128)
-#: The widths every model had until 2026-12-18: what a checkpoint saved without its widths has.
-LEGACY_ENCODER_WIDTHS = (64, 128, 256)
 
 #: Default dropout of Pokenet's transformer and of the GRU between its layers (``train.dropout``):
 #: none, as ScrewNet*'s LSTM has none; augmentation and the weight average regularise.
 DROPOUT = 0.0
-#: What the two had until 2026-12-20: what a checkpoint saved without its dropout was trained with.
-LEGACY_DROPOUT = 0.1
 
 
 def shrink_small_components(directions: torch.Tensor, tau: float | torch.Tensor) -> torch.Tensor:
@@ -72,10 +70,8 @@ def shrink_small_components(directions: torch.Tensor, tau: float | torch.Tensor)
     on fridges at the default scale); the shrink is cubic near zero (c^3 / 3s^2), so that a
     component of 0.02 at tau = 0.05 comes out as 0.001 (1.1° becomes 0.06°), while components
     well above s pass shifted by s: an output between two axes (the network hedging) is left a
-    hedge, and any direction stays reachable. ``tau`` = 0 leaves the directions as they are.
-    On 300 fresh objects Pokenet's mean axis-1 error went from 3.3° to 1.6° at tau = 0.1
-    (two seeds; 2.6° at 0.05), fridges from 1.5° to 0.2° and boxes from 9.6° to 5.5°; at the
-    default 0.2, with the network of 2026-12-20, 1.2° against 2.0° at 0.1 (README, Models)."""
+    hedge, and any direction stays reachable. ``tau`` = 0 leaves the directions as they are
+    (what it buys: ``evaluate.unshrunk``; reports/experiments.md)."""
     # No branch on tau: reading a buffer's value would stall the GPU on every forward pass.
     # At tau = 0 the scale is 0, and 0 x tanh(...) takes nothing away.
     scale = tau * directions.norm(dim=-1, keepdim=True).detach().clamp_min(1e-6)
@@ -102,7 +98,7 @@ class PointNetEncoder(nn.Module):
     ``benchmarks/train.py``'s last line)."""
 
     def __init__(
-        self, widths: tuple[int, ...] = ENCODER_WIDTHS, channels: int = _channels(MOTION_CUES)
+        self, widths: tuple[int, ...] = ENCODER_WIDTHS, channels: int = _channels(DEFAULT_CUES)
     ) -> None:
         super().__init__()
         if not widths or min(widths) < 1:
@@ -125,7 +121,7 @@ def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:
     return points - torch.gather(reference, 1, nearest.unsqueeze(-1).expand_as(points))
 
 
-def with_motion(points: torch.Tensor, cues: tuple[str, ...] = MOTION_CUES) -> torch.Tensor:
+def with_motion(points: torch.Tensor, cues: tuple[str, ...] = DEFAULT_CUES) -> torch.Tensor:
     """(B, T, N, 3 + 3 * len(cues)): each point, then per cue its offset from the nearest point
     of frame 0 (``first``) or of the frame before (``before``; frame 0 for itself).
 
@@ -178,7 +174,7 @@ class Pokenet(nn.Module):
         heads: int = 4,
         dropout: float = DROPOUT,
         slots: int = SLOTS,
-        cues: tuple[str, ...] = MOTION_CUES,
+        cues: tuple[str, ...] = DEFAULT_CUES,
         direction_shrink: float = DIRECTION_SHRINK,
         encoder: tuple[int, ...] = ENCODER_WIDTHS,
     ) -> None:
@@ -246,7 +242,7 @@ class ScrewNetK(nn.Module):
         width: int = 256,
         layers: int = 2,
         slots: int = SLOTS,
-        cues: tuple[str, ...] = MOTION_CUES,
+        cues: tuple[str, ...] = DEFAULT_CUES,
         encoder: tuple[int, ...] = ENCODER_WIDTHS,
     ) -> None:
         super().__init__()
@@ -288,7 +284,7 @@ class ScrewNetK(nn.Module):
 def build_model(
     kind: str,
     frames: int,
-    cues: tuple[str, ...] = MOTION_CUES,
+    cues: tuple[str, ...] = DEFAULT_CUES,
     direction_shrink: float = DIRECTION_SHRINK,
     encoder: tuple[int, ...] = ENCODER_WIDTHS,
     dropout: float = DROPOUT,

@@ -18,15 +18,23 @@ def _degrees(value: float, sign: bool = False) -> str:
     return f"{value:+.{digits}f}°" if sign else f"{value:.{digits}f}°"
 
 
+def _half_ci(measure: dict[str, Any]) -> float | None:
+    low, high = measure.get("ci95_low"), measure.get("ci95_high")
+    return None if low is None or high is None else (high - low) / 2
+
+
 def _pair(summary: dict[str, Any] | None) -> str:
+    """Axis-1 direction ± half its 95 % CI / position, and n, of one model on one set."""
     if not summary:
         return "-"
     overall = summary["overall"]
-    direction = overall["direction_deg"]["axis_1"]["mean"]
+    direction = overall["direction_deg"]["axis_1"]
     position = overall["position_cm"]["axis_1"]["mean"]
-    if direction is None:
+    if direction["mean"] is None:
         return "-"
-    return f"{_degrees(direction)} / {position:.1f} cm (n={overall['samples']})"
+    half = _half_ci(direction)
+    spread = "" if half is None else f" ± {_degrees(half)}"
+    return f"{_degrees(direction['mean'])}{spread} / {position:.1f} cm (n={overall['samples']})"
 
 
 def _lead(measure: dict[str, Any]) -> str:
@@ -91,8 +99,8 @@ def results_section(
     featured model, the set) the featured model against each other per category, planning
     success per category, and a picture."""
     lines = [
-        "Axis-1 direction / position errors, means over each test set (`reports/results.md` has "
-        "every category and axis with 95 % CIs):",
+        "Axis-1 direction (mean ± half its 95 % CI) / position errors over each test set, n samples "
+        "(`reports/results.md` has every category and axis):",
         "",
         "| model | " + " | ".join(sets) + " |",
         "|---|" + "---|" * len(sets),

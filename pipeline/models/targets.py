@@ -176,7 +176,7 @@ def take_points(batch: Batch, count: int, generator: torch.Generator) -> Batch:
     if count >= N:
         return batch
     # The ``count`` smallest of N uniform keys: a uniform subset in random order, 2.6x faster
-    # than a full sort (8.9 against 3.5 ms for 16 x 12 clouds of 1024; until 2026-12-18 it sorted).
+    # than a full sort (3.5 against 8.9 ms for 16 x 12 clouds of 1024).
     index = torch.topk(torch.rand(B, T, N, generator=generator), count, dim=-1, largest=False).indices
     points = torch.gather(batch.points, 2, index.unsqueeze(-1).expand(B, T, count, 3))
     link = None if batch.point_link is None else torch.gather(batch.point_link, 2, index)

@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import LEGACY_DROPOUT, LEGACY_ENCODER_WIDTHS, MOTION_CUES, PointNetEncoder
+from pipeline.models.networks import DEFAULT_CUES, PointNetEncoder
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -216,7 +216,7 @@ def save_checkpoint(model: nn.Module, kind: str, frames: int, path: str | Path, 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(f".{path.name}.tmp")
-    cues = list(getattr(model, "cues", MOTION_CUES))
+    cues = list(getattr(model, "cues", DEFAULT_CUES))
     encoder = model.get_submodule("encoder")
     if not isinstance(encoder, PointNetEncoder):
         raise TypeError(f"{kind}: its encoder is a {type(encoder).__name__}, not a PointNetEncoder")
@@ -234,24 +234,30 @@ def save_checkpoint(model: nn.Module, kind: str, frames: int, path: str | Path, 
     temporary.replace(path)
 
 
+#: What every checkpoint holds besides its weights (``save_checkpoint``).
+CHECKPOINT_KEYS = ("kind", "frames", "cues", "encoder", "dropout", "state_dict", "card")
+
+
 def load_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any]]:
     """The model saved at ``path`` (in eval mode, on ``device()``) and its card."""
     from pipeline.models.networks import build_model
 
-    try:
-        saved = torch.load(Path(path), map_location="cpu", weights_only=False)
+    try:  # weights only: a checkpoint from elsewhere cannot run code (a torch version string may be in it)
+        with torch.serialization.safe_globals([torch.torch_version.TorchVersion]):
+            saved = torch.load(Path(path), map_location="cpu", weights_only=True)
     except (OSError, RuntimeError, pickle.UnpicklingError, EOFError) as error:
         raise ValueError(f"{path}: not a readable checkpoint ({error})") from error
+    missing = [key for key in CHECKPOINT_KEYS if key not in saved]
+    if missing:
+        raise ValueError(f"{path}: not a checkpoint of this version (no {', '.join(missing)})")
     model = build_model(
         saved["kind"],
         int(saved["frames"]),
-        tuple(saved.get("cues", MOTION_CUES)),
-        encoder=tuple(saved.get("encoder", LEGACY_ENCODER_WIDTHS)),  # saved before the widths were
-        dropout=float(saved.get("dropout", LEGACY_DROPOUT)),  # a fine-tune trains with its init's
+        tuple(saved["cues"]),
+        encoder=tuple(saved["encoder"]),
+        dropout=float(saved["dropout"]),  # a fine-tune trains with its init's
     )
     state = dict(saved["state_dict"])
-    if hasattr(model, "direction_shrink") and "direction_shrink" not in state:
-        state["direction_shrink"] = torch.tensor(0.0)  # saved before the shrink: trained without it
     try:
         model.load_state_dict(state)
     except RuntimeError as error:

@@ -111,11 +111,6 @@ def load_json(path: str | Path) -> OKSM:
         raise error.in_source(str(path)) from None
 
 
-def oksm_arrow_type() -> pa.StructType:
-    """The Arrow struct of one OKSM, built from ``schemas/oksm.v1.json``."""
-    return pa.struct(list(load_schema("oksm").arrow()))
-
-
 def oksms_to_arrow(oksms: Iterable[OKSM]) -> pa.Table:
     """A table of OKSMs with the ``oksm`` schema (one row each)."""
     schema = load_schema("oksm").arrow()

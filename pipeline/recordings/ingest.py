@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from pydantic import ConfigDict
 
 from pipeline.geometry import invert
 from pipeline.recordings.decode import (
@@ -34,12 +35,13 @@ log = logging.getLogger(__name__)
 
 IMAGE = "sensor_msgs/msg/Image"
 CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
-TF = "tf2_msgs/msg/TFMessage"
 
 
 @dataclass(frozen=True)
 class CameraTopics:
     """The three topics of one RGB-D camera."""
+
+    __pydantic_config__ = ConfigDict(extra="forbid")  # params naming an unknown topic key are refused
 
     image: str
     """Colour image topic."""

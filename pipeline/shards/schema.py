@@ -1,4 +1,4 @@
-"""Arrow schemas built from the versioned schema files in ``schemas/``.
+"""Arrow schemas built from the versioned schema files in ``pipeline/schemas/`` (package data).
 
 A schema file (``schemas/<name>.v<version>.json``) lists each field with its type, unit,
 shape and meaning. Types are a primitive name (``"float32"``), a fixed-size array
@@ -25,7 +25,7 @@ import numpy as np
 import pyarrow as pa
 
 #: Folder of the schema files; ``OKSM_SCHEMAS_DIR`` overrides it.
-SCHEMAS_DIR = Path(os.environ.get("OKSM_SCHEMAS_DIR", Path(__file__).resolve().parents[2] / "schemas"))
+SCHEMAS_DIR = Path(os.environ.get("OKSM_SCHEMAS_DIR", Path(__file__).resolve().parents[1] / "schemas"))
 
 #: Keys of the Parquet key-value metadata that the store writes.
 META_SCHEMA_NAME = b"oksm.schema.name"

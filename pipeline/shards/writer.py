@@ -166,8 +166,9 @@ class ShardWriter:
         """Drop the shard in progress (its temporary file); finished shards stay."""
         try:
             self._wait()
-        except Exception:
-            log.debug("row group in flight failed while aborting", exc_info=True)
+        except (OSError, ValueError, RuntimeError, pa.ArrowException) as error:
+            # The caller's error is the one that propagates; this one is only its echo.
+            log.warning("row group in flight failed while aborting: %s", error)
         if self._writer is not None:
             self._writer.close()
         if self._temporary is not None:

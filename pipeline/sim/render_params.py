@@ -104,6 +104,8 @@ class RenderSimParams:
     """Smallest target opening, share of a joint's range."""
     max_joints: Annotated[int, Field(ge=1)] = 3
     """Most joints per demonstration."""
+    object_attempts: Annotated[int, Field(ge=1)] = 4
+    """Draws of a PartNet object's joints and order tried when a moving part stays out of view."""
     min_part_share: Share = 0.02
     """Least share of the object's pixels a part must cover while it moves (else another view)."""
     backend: Literal["auto", "sapien", "open3d"] = "auto"
@@ -128,6 +130,7 @@ class RenderSimParams:
             min_opening=self.min_opening,
             max_joints=self.max_joints,
             min_part_share=self.min_part_share,
+            object_attempts=self.object_attempts,
             real_size=self.partnet_real_size,
         )
         return SimDatasetConfig(

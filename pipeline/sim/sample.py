@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +20,14 @@ from pipeline.sim.labels import camera_oksm
 from pipeline.sim.objects import SimObject
 from pipeline.sim.render.base import RenderedFrame, Renderer
 from pipeline.sim.sampling import NoiseConfig, farthest_point_sample, object_points
+
+#: Seed step between two draws of the same sample (``render_sample``): above any PartNet
+#: sample's own seed offset, so a redraw never takes another sample's seed.
+ATTEMPT_SEED_STEP = 10**8
+
+
+class NotInViewError(SimError):
+    """No camera pose tried shows the object, and each moving part, well enough."""
 
 
 @dataclass(frozen=True)
@@ -62,6 +70,8 @@ class SampleSettings:
     """Fewest object points a frame must show; otherwise another camera pose is drawn."""
     camera_attempts: int = 8
     """Camera poses tried before the sample is given up."""
+    object_attempts: int = 4
+    """Draws of a PartNet object's joints and order tried before a sample is given up (``render_sample``)."""
     min_part_share: float = 0.02
     """Least share of the object's pixels each operated part must cover in the frames where it
     is moved; a camera pose that shows a moving part less is rejected and another one drawn."""
@@ -125,8 +135,32 @@ def _frame_shows(
 def render_sample(
     task: SampleTask, settings: SampleSettings, renderer: Renderer, workdir: Path
 ) -> RenderedSample:
-    """Render ``task``; raises ``SimError`` naming the object when it cannot be done."""
+    """Render ``task``; raises ``SimError`` naming the object when it cannot be done.
+
+    A PartNet-Mobility object whose drawn joints and order leave a moving part out of every
+    camera pose tried (a tray turned with the door shut, a drawer behind a closed door) is
+    drawn again from the next seed, ``object_attempts`` times at most: the demonstrations
+    are those a person could make and a camera could see. The row keeps the seed it used."""
+    attempts = settings.object_attempts if task.source == "partnet" else 1
     timings = Timings()
+    for attempt in range(attempts):
+        try:
+            return _render(
+                replace(task, seed=task.seed + attempt * ATTEMPT_SEED_STEP),
+                settings,
+                renderer,
+                workdir,
+                timings,
+            )
+        except NotInViewError:
+            if attempt == attempts - 1:
+                raise
+    raise AssertionError("unreachable")
+
+
+def _render(
+    task: SampleTask, settings: SampleSettings, renderer: Renderer, workdir: Path, timings: Timings
+) -> RenderedSample:
     start = time.perf_counter()
     obj = build_object(task, workdir, settings.max_joints, settings.real_size)
     demo = demonstration.plan(obj, settings.frames, _rng(task, 1), settings.min_opening)
@@ -139,7 +173,7 @@ def render_sample(
         poses = obj.articulation.link_poses(demo.qpos[f])
         hands.append(poses[operation.contact.link] @ contact_frame(operation.contact))
     renderer.load(obj, settings.camera)
-    timings.build = time.perf_counter() - start
+    timings.build += time.perf_counter() - start
     camera_rng, noise_rng = _rng(task, 2), _rng(task, 3)
     try:
         for _attempt in range(settings.camera_attempts):
@@ -156,7 +190,7 @@ def render_sample(
                 break
             timings.rejected_views += 1
         else:
-            raise SimError(
+            raise NotInViewError(
                 obj.object_id,
                 f"no camera pose of {settings.camera_attempts} shows {settings.min_visible} object points "
                 f"with each moving part on {settings.min_part_share:.0%} of them",
@@ -174,7 +208,7 @@ def render_sample(
     oksm = camera_oksm(obj, demo, world_from_camera)
     camera_pose = world_from_camera.astype(np.float32)
     front = sequence_front_yaw(points, camera_pose)  # from the stored values, as a reader would
-    timings.sample = time.perf_counter() - start
+    timings.sample += time.perf_counter() - start
     row = {
         "sample_id": task.sample_id,
         "object_id": obj.object_id,
@@ -192,10 +226,3 @@ def render_sample(
         "oksm": oksm_to_dict(oksm),
     }
     return RenderedSample(row, frames, obj, demo, timings)
-
-
-def world_points(sample: RenderedSample, frame: int) -> NDArray[np.float64]:
-    """Frame ``frame``'s sampled points in the world frame (for pictures and checks)."""
-    pose = np.asarray(sample.row["camera_pose"], dtype=np.float64)
-    points = np.asarray(sample.row["points"][frame], dtype=np.float64)
-    return points @ pose[:3, :3].T + pose[:3, 3]

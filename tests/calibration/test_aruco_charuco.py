@@ -40,7 +40,7 @@ def test_charuco_calibration_of_the_tutorial_images() -> None:
 
     The issue asks for focal length and principal point within 1 px of the shipped file. The
     principal point is; the focal lengths land 2.8 and 3.5 px off, a fifth of the fit's own
-    standard deviation (about 15 px with four views): see the README (Calibration).
+    standard deviation (about 15 px with four views): see docs/recordings.md (Ground truth).
     """
     images = [_rgb(f"img_0{i}.jpg") for i in range(4)]
     result = calibrate(images, BoardSpec(5, 7, 0.04, 0.02, "DICT_6X6_250"))

@@ -17,7 +17,7 @@ from pipeline.models.augment import AugmentConfig, augment
 from pipeline.models.card import DEFAULT_POINTS, trained_points
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
 from pipeline.models.networks import (
-    LEGACY_ENCODER_WIDTHS,
+    MOTION_CUES,
     Prediction,
     build_model,
     shrink_small_components,
@@ -31,7 +31,7 @@ from tests.models.helpers import T, moving_rows, random_prediction
 
 def test_the_motion_channels_are_offsets_from_the_nearest_points_of_frame_0_and_the_frame_before() -> None:
     points = torch.as_tensor(moving_rows(3)["points"])  # type: ignore[arg-type]
-    channels = with_motion(points).numpy()
+    channels = with_motion(points, MOTION_CUES).numpy()
     clouds = points.numpy()
     assert channels.shape == (*clouds.shape[:3], 9)
     for b in range(len(clouds)):
@@ -46,7 +46,7 @@ def test_the_motion_channels_are_offsets_from_the_nearest_points_of_frame_0_and_
 
 def test_each_motion_cue_can_be_left_out() -> None:
     points = torch.as_tensor(moving_rows(2)["points"])  # type: ignore[arg-type]
-    both = with_motion(points)
+    both = with_motion(points, MOTION_CUES)
     torch.testing.assert_close(with_motion(points, ("first",)), both[..., :6], rtol=0, atol=0)
     before = with_motion(points, ("before",))
     torch.testing.assert_close(before, torch.cat([both[..., :3], both[..., 6:]], dim=-1), rtol=0, atol=0)
@@ -225,35 +225,34 @@ def test_a_checkpoint_round_trips(tmp_path: Path, kind: str, cues: tuple[str, ..
         load_checkpoint(tmp_path / "broken.pt")
 
 
-def test_the_encoder_widths_shape_the_per_point_mlp_and_a_checkpoint_without_them_gets_the_old_ones(
-    tmp_path: Path,
-) -> None:
+def test_the_encoder_widths_shape_the_per_point_mlp(tmp_path: Path) -> None:
     narrow = build_model("screwnet", T, ("first",), encoder=(16, 24, 40))
     linears = [layer for layer in narrow.encoder.mlp if isinstance(layer, nn.Linear)]
     assert [(layer.in_features, layer.out_features) for layer in linears] == [(6, 16), (16, 24), (24, 40)]
     assert narrow.lstm.input_size == 40 and narrow.encoder.norm.normalized_shape == (40,)
     with pytest.raises(ValueError, match="encoder widths"):
         build_model("pokenet", T, encoder=(64, 0))
-    model = build_model("pokenet", T, ("first",), encoder=LEGACY_ENCODER_WIDTHS).eval()
-    saved = torch.load(_saved(model, tmp_path / "new.pt"), weights_only=False)
-    del saved["encoder"]  # as checkpoints were saved before the widths were a param
-    torch.save(saved, tmp_path / "old.pt")
-    loaded, _ = load_checkpoint(tmp_path / "old.pt")
-    assert loaded.encoder.widths == LEGACY_ENCODER_WIDTHS == (64, 128, 256)
+    wide = build_model("pokenet", T, ("first",), encoder=(64, 128, 256)).eval()
+    loaded, _ = load_checkpoint(_saved(wide, tmp_path / "wide.pt"))
+    assert loaded.encoder.widths == (64, 128, 256)
 
 
-def test_a_checkpoint_from_before_the_direction_shrink_loads_without_it(tmp_path: Path) -> None:
-    model = build_model("pokenet", T, ("first",), direction_shrink=0.0).eval()
-    saved = torch.load(_saved(model, tmp_path / "new.pt"), weights_only=False)
-    del saved["state_dict"]["direction_shrink"]  # as the weights were saved before it
-    torch.save(saved, tmp_path / "old.pt")
-    loaded, _ = load_checkpoint(tmp_path / "old.pt")
-    assert float(loaded.direction_shrink) == 0.0  # trained without it, so rebuilt without it
-    points = make_batch(moving_rows(2)).points
-    with torch.no_grad():
-        assert torch.allclose(
-            model(points).directions, loaded(points.to(loaded.direction_shrink.device)).directions.cpu()
-        )
+class _Payload:
+    """An object a pickle would rebuild by running code."""
+
+    def __reduce__(self) -> tuple[object, tuple[str]]:
+        return (print, ("code ran",))
+
+
+def test_a_checkpoint_is_read_as_weights_only_and_whole(tmp_path: Path) -> None:
+    model = build_model("pokenet", T, ("first",)).eval()
+    saved = torch.load(_saved(model, tmp_path / "new.pt"), weights_only=True)
+    torch.save({**saved, "card": {"note": _Payload()}}, tmp_path / "code.pt")
+    with pytest.raises(ValueError, match=r"code\.pt: not a readable checkpoint"):
+        load_checkpoint(tmp_path / "code.pt")  # weights only: the payload is refused, not run
+    torch.save({k: v for k, v in saved.items() if k != "encoder"}, tmp_path / "old.pt")
+    with pytest.raises(ValueError, match=r"old\.pt: not a checkpoint of this version \(no encoder\)"):
+        load_checkpoint(tmp_path / "old.pt")
     saved["state_dict"]["direction.weight"] = torch.zeros(5, 5)  # weights of another shape
     torch.save(saved, tmp_path / "other.pt")
     with pytest.raises(ValueError, match=r"other\.pt: the weights do not fit a pokenet model"):
@@ -265,7 +264,7 @@ def _dropouts(model: torch.nn.Module) -> set[float]:
     return rates | {float(m.dropout) for m in model.modules() if isinstance(m, nn.GRU)}
 
 
-def test_the_dropout_is_a_param_the_checkpoint_keeps_and_old_checkpoints_had_a_tenth(tmp_path: Path) -> None:
+def test_the_dropout_is_a_param_the_checkpoint_keeps(tmp_path: Path) -> None:
     points = make_batch(moving_rows(2)).points
     for kind in ("pokenet", "gru"):
         model = build_model(kind, T, ("first",)).train()
@@ -276,11 +275,8 @@ def test_the_dropout_is_a_param_the_checkpoint_keeps_and_old_checkpoints_had_a_t
     assert _dropouts(model) == {0.25}
     with torch.no_grad():
         assert not torch.equal(model.train()(points).directions, model(points).directions)
-    saved = torch.load(_saved(model.eval(), tmp_path / "new.pt"), weights_only=False)
+    _saved(model.eval(), tmp_path / "new.pt")
     assert _dropouts(load_checkpoint(tmp_path / "new.pt")[0]) == {0.25}
-    del saved["dropout"]  # as checkpoints were saved before it was a param
-    torch.save(saved, tmp_path / "old.pt")
-    assert _dropouts(load_checkpoint(tmp_path / "old.pt")[0]) == {0.1}
 
 
 def _saved(model: torch.nn.Module, path: Path) -> Path:

@@ -9,11 +9,12 @@ import pytest
 from pipeline.models.readme import END, START, paired_section, replace_section, results_section
 
 
-def _set(direction: float, position: float, samples: int) -> dict[str, Any]:
+def _set(direction: float, position: float, samples: int, half: float | None = None) -> dict[str, Any]:
+    spread = {} if half is None else {"ci95_low": direction - half, "ci95_high": direction + half}
     return {
         "overall": {
             "samples": samples,
-            "direction_deg": {"axis_1": {"mean": direction}},
+            "direction_deg": {"axis_1": {"mean": direction, **spread}},
             "position_cm": {"axis_1": {"mean": position}},
         }
     }
@@ -21,12 +22,12 @@ def _set(direction: float, position: float, samples: int) -> dict[str, Any]:
 
 def test_each_model_gets_a_row_with_errors_small_enough_to_tell_apart() -> None:
     evaluated = {
-        "pokenet": {"sim_test": _set(0.265, 4.04, 276), "held_out": _set(17.13, 18.3, 24)},
+        "pokenet": {"sim_test": _set(0.265, 4.04, 276), "held_out": _set(17.13, 18.3, 24, half=3.04)},
         "frame_axes": {"sim_test": _set(0.0398, 0.0, 276)},
     }
     section = results_section(evaluated, None, ["sim_test", "held_out"], "reports/sample.png")
     rows = {line.split(" | ")[0]: line for line in section.splitlines() if line.startswith("| ")}
-    assert rows["| pokenet"] == "| pokenet | 0.27° / 4.0 cm (n=276) | 17.1° / 18.3 cm (n=24) |"
+    assert rows["| pokenet"] == "| pokenet | 0.27° / 4.0 cm (n=276) | 17.1° ± 3.0° / 18.3 cm (n=24) |"
     # A floor of 0.04° must not read 0.0°, and a set the reference was not scored on is "-".
     assert rows["| frame_axes"] == "| frame_axes | 0.040° / 0.0 cm (n=276) | - |"
     assert "](reports/sample.png)" in section

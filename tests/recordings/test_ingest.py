@@ -139,12 +139,53 @@ def test_the_stage_refuses_an_unknown_frame_codec_before_touching_its_output(tmp
         f"  folders: [{tmp_path / 'raw'}]\n  cameras: null\n  pair_tolerance_ms: 10.0\n  strict: false\n"
         f"  compression: {{default: lz4, rbg: none}}\n  output: {output}\n  metrics: {tmp_path / 'm.json'}\n"
     )
-    result = subprocess.run(
+    result = _run_stage(params)
+    assert result.returncode != 0
+    assert str(params) in result.stderr and "no column rbg" in result.stderr
+    assert (output / "kept.txt").read_text() == "from the last run"
+
+
+@pytest.mark.parametrize(
+    ("block", "key"),
+    [
+        ("  folders: data/raw/sim\n", "ingest.folders"),  # a string, not a list of folders
+        ("  folders: [raw]\n  pair_tolerance_ms: -5\n", "ingest.pair_tolerance_ms"),
+        (
+            "  folders: [raw]\n  cameras: [{image: a, depth: b, inf: c}, {image: a, depth: b, info: c}]\n",
+            "inf",
+        ),
+        ("  folders: [raw]\n  compresion: lz4\n", "ingest.compresion"),
+    ],
+)
+def test_the_stage_refuses_bad_params_naming_the_key_and_keeps_its_output(
+    tmp_path: Path, block: str, key: str
+) -> None:
+    output = tmp_path / "frames"
+    output.mkdir()
+    (output / "kept.txt").write_text("from the last run")
+    params = tmp_path / "params.yaml"
+    params.write_text(f"ingest:\n{block}  output: {output}\n  metrics: {tmp_path / 'm.json'}\n")
+    result = _run_stage(params)
+    last = result.stderr.strip().splitlines()[-1]
+    assert result.returncode != 0 and str(params) in last and key in last and "Traceback" not in result.stderr
+    assert (output / "kept.txt").read_text() == "from the last run"
+
+
+def test_the_stage_fails_when_it_finds_no_session(tmp_path: Path) -> None:
+    (tmp_path / "raw").mkdir()
+    params = tmp_path / "params.yaml"
+    folders, output = tmp_path / "raw", tmp_path / "frames"
+    params.write_text(
+        f"ingest:\n  folders: [{folders}]\n  output: {output}\n  metrics: {tmp_path / 'm.json'}\n"
+    )
+    result = _run_stage(params)
+    assert result.returncode != 0 and "no session" in result.stderr and str(tmp_path / "raw") in result.stderr
+
+
+def _run_stage(params: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
         [sys.executable, "stages/ingest.py", "--params", str(params)],
         capture_output=True,
         text=True,
         cwd=Path(__file__).parents[2],
     )
-    assert result.returncode != 0
-    assert str(params) in result.stderr and "no column rbg" in result.stderr
-    assert (output / "kept.txt").read_text() == "from the last run"

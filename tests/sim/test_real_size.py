@@ -4,6 +4,7 @@ ones the labels use, the size lies in its category's range, and bad objects are 
 from __future__ import annotations
 
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +12,18 @@ import pytest
 
 from pipeline.geometry import axis_angle_deg, nearest_point_on_line
 from pipeline.sim import partnet
+from pipeline.sim.camera import CameraConfig
 from pipeline.sim.errors import SimError
 from pipeline.sim.real_size import REAL_SIZE_M, draw_scale, real_size_range
+from pipeline.sim.render.base import Renderer
+from pipeline.sim.sample import (
+    ATTEMPT_SEED_STEP,
+    NotInViewError,
+    SampleSettings,
+    SampleTask,
+    build_object,
+    render_sample,
+)
 from tests.conftest import REALDATA, require
 from tests.sim.conftest import PARTNET, require_sapien
 
@@ -96,3 +107,21 @@ def test_objects_without_a_part_that_opens_are_refused_by_name(tmp_path: Path) -
     assert "7310" in (partnet.refusal(broken) or "")
     with pytest.raises(SimError, match="32354"):
         partnet.load_object(commented, np.random.default_rng(0))
+
+
+def test_a_demonstration_no_camera_could_see_is_drawn_again(
+    sapien_renderer: Renderer, tmp_path: Path
+) -> None:
+    """7296's tray turns inside the microwave: turned before the door opens, no view shows it
+    move, and the sample is drawn again from the next seed, which the row records."""
+    folder = require(KITCHEN / "7296")
+    settings = SampleSettings(points=256, camera=CameraConfig(width=160, height=120))
+    task = SampleTask("partnet-7296-1", "microwave", "partnet", 1, "test", str(folder))
+    sample = render_sample(task, settings, sapien_renderer, tmp_path)
+    assert sample.row["seed"] == 1 + ATTEMPT_SEED_STEP and sample.timings.rejected_views >= 8
+    assert sample.obj.order == ("joint_1", "joint_0")  # the door, then the tray behind it
+    rebuilt = build_object(replace(task, seed=int(sample.row["seed"])), tmp_path / "again", 3)
+    assert rebuilt.order == sample.obj.order  # the planner rebuilds it from the row's seed
+    once = replace(settings, object_attempts=1)
+    with pytest.raises(NotInViewError, match="7296"):
+        render_sample(task, once, sapien_renderer, tmp_path)
