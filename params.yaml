@@ -116,7 +116,7 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 42                   # about 2700 steps of 16 over the 1050 training samples (288 procedural, 762 PartNet)
+  epochs: 42                   # 2730 steps of 16 over the 1029 training samples (288 procedural, 741 PartNet)
   batch_size: 16
   encoder: [64, 64, 128]       # widths of the per-point MLP's layers (the last is the frame feature's), every model:
                                #   the per-point MLP is most of a training step (reports/experiments.md)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -61,11 +62,14 @@ class Annotation:
 
 
 def find_objects(folders: list[str | Path]) -> list[Path]:
-    """Every folder holding a ``mobility.urdf`` under ``folders`` (sorted, missing folders ignored)."""
+    """Every folder holding a ``mobility.urdf`` under ``folders``, symbolic links followed
+    (sorted, missing folders ignored)."""
     found: set[Path] = set()
     for folder in map(Path, folders):
         if folder.is_dir():
-            found.update(path.parent for path in folder.rglob("mobility.urdf"))
+            for root, _folders, files in os.walk(folder, followlinks=True):
+                if "mobility.urdf" in files:
+                    found.add(Path(root))
     return sorted(found)
 
 

@@ -24,9 +24,14 @@ from tests.sim.conftest import PARTNET
 OBJECTS = sorted(p.parent.name for p in PARTNET.glob("*/mobility.urdf")) if PARTNET.is_dir() else []
 
 
-def test_the_shared_objects_are_found() -> None:
+def test_the_shared_objects_are_found_through_symbolic_links_too(tmp_path: Path) -> None:
     require(PARTNET)
     assert len(partnet.find_objects([PARTNET])) == len(OBJECTS) == 8
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "7310").symlink_to(PARTNET.resolve() / "7310")
+    (tmp_path / "all").symlink_to(PARTNET.resolve())
+    assert partnet.find_objects([tmp_path / "mine"]) == [tmp_path / "mine" / "7310"]
+    assert len(partnet.find_objects([tmp_path / "all"])) == 8
 
 
 def _root_rotation(urdf: Path) -> np.ndarray:
