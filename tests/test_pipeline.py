@@ -121,8 +121,12 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert (work / "models" / "real" / "pokenet" / "model.pt").is_file()
     evaluated = json.loads((work / "metrics" / "evaluate" / "pokenet.json").read_text())
     assert evaluated["sim_test"]["overall"]["samples"] == 1
-    assert evaluated["partnet_test"]["overall"]["samples"] == 1 and "box" in evaluated["partnet_test"]
-    assert evaluated["partnet_unseen"]["overall"]["samples"] == 1 and "table" in evaluated["partnet_unseen"]
+    assert (
+        evaluated["partnet_test"]["overall"]["samples"] == 1
+        and "box" in evaluated["partnet_test"]["per_category"]
+    )
+    assert evaluated["partnet_unseen"]["overall"]["samples"] == 1
+    assert "table" in evaluated["partnet_unseen"]["per_category"]
     unshrunk = json.loads((work / "metrics" / "evaluate" / "pokenet_unshrunk.json").read_text())
     assert unshrunk["partnet_test"]["overall"]["samples"] == 1
     assert evaluated["held_out"]["overall"]["samples"] == 1

@@ -84,9 +84,9 @@ def triangulate_frame(
 ) -> FrameMarkers:
     """Detect markers in both images (sub-pixel corners) and triangulate those seen by both.
 
-    Each corner is triangulated alone. Fitting a square of the printed size to each marker
-    instead was tried: corners came out 2 % better, but each square's tilt errs coherently,
-    and hinge positions came out worse on boxes (up to 12 mm against 9 mm, 10 sessions)."""
+    Each corner is triangulated alone: a square of the printed size fitted to each marker
+    would err in its tilt as a whole, which moves hinge positions more than the corners'
+    own noise does (reports/experiments.md)."""
     first, second = detect_markers(rgb1, dictionary), detect_markers(rgb2, dictionary)
     common = sorted(set(first) & set(second))
     points: dict[int, Array] = {}
