@@ -42,7 +42,7 @@ render_sim:
   width: 320                   # image size, pixels
   height: 240
   fovy_deg: 50.0               # vertical field of view
-  shader: minimal              # SAPIEN camera shader: minimal or default (PBR), 1.74x slower (benchmarks/render.py)
+  shader: minimal              # SAPIEN camera shader: minimal or default (PBR, slower on software Vulkan: benchmarks/render.py)
   depth_noise:                 # sigma(z) = base + quadratic * (z - 0.4)^2, along the pixel ray
     base: 0.0012               # m
     quadratic: 0.0019          # m per m^2
@@ -74,7 +74,7 @@ record:
   elevation_by_category:       # categories whose rig stands lower or higher than that
     drawer: [15.0, 30.0]       #   low enough to see a lower drawer under the opened one above it
   rate_hz: 15.0
-  shader: minimal              # SAPIEN camera shader: minimal or default (PBR), 1.35x slower (benchmarks/record.py)
+  shader: minimal              # SAPIEN camera shader: minimal or default (PBR, slower on software Vulkan: benchmarks/record.py)
   calibration_views: 8         # board poses (3 frames each)
   workers: 2                   # sessions recorded at once (processes); the logs do not depend on it
   seed: 0
