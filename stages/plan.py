@@ -45,10 +45,12 @@ COLUMNS = [
 ]
 
 
-def chosen_rows(root: str, per_category: dict[str, int]) -> list[dict[str, Any]]:
+def chosen_rows(
+    root: str, objects: dict[str, dict[str, str]], per_category: dict[str, int]
+) -> list[dict[str, Any]]:
     """Per source (procedural, partnet) the test samples of the first ``per_category[source]``
-    objects of each category, one sample an object, by sample id; PartNet rows carry their folder."""
-    objects = DatasetInfo.read(Path(root)).objects
+    objects of each category, one sample an object, by sample id; PartNet rows carry their
+    folder from ``objects`` (``DatasetInfo.objects``)."""
     rows = []
     for group in open_dataset(root, "test").iter_arrays(COLUMNS):
         for i in range(len(group["sample_id"])):
@@ -72,8 +74,9 @@ def chosen_rows(root: str, per_category: dict[str, int]) -> list[dict[str, Any]]
 def main() -> None:
     params = open_stage("plan", __doc__, pins_torch=True).params
     per_category = {"procedural": int(params["per_category"]), "partnet": int(params["partnet_per_category"])}
-    rows = chosen_rows(params["data"], per_category)
-    rendered = DatasetInfo.read(Path(params["data"])).provenance["params"]
+    info = DatasetInfo.read(Path(params["data"]))
+    rows = chosen_rows(params["data"], info.objects, per_category)
+    rendered = info.provenance["params"]
     model, card = load_checkpoint(params["model"])
     predicted = {}
     for row in rows:

@@ -24,7 +24,6 @@ from pipeline.planning.execute import ExecutionConfig, execute
 from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import PathConfig, transform_oksm
 from pipeline.planning.robot import RobotConfig
-from pipeline.sim import procedural
 from pipeline.sim.objects import SimObject
 from pipeline.sim.sample import SampleTask, build_object
 from pipeline.workers import spawn_map
@@ -93,10 +92,13 @@ class _ObjectJob:
 
 def _rebuild(row: dict[str, Any], config: TrialConfig, workdir: Path) -> SimObject:
     """The row's object as it was rendered (same seed, joints and, for PartNet, size)."""
-    if row["source"] == "procedural":
-        return procedural.generate(str(row["category"]), int(row["seed"]), workdir)
     task = SampleTask(
-        str(row["sample_id"]), str(row["category"]), "partnet", int(row["seed"]), "test", row["folder"]
+        str(row["sample_id"]),
+        str(row["category"]),
+        str(row["source"]),
+        int(row["seed"]),
+        "test",
+        str(row["folder"]),
     )
     return build_object(task, workdir, config.max_joints, config.real_size)
 

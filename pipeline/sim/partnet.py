@@ -176,11 +176,11 @@ def part_labels(folder: Path) -> dict[str, str]:
     return {row[0]: row[2] for row in rows if len(row) >= 3}
 
 
-def openable_joints(articulation: Articulation, labels: dict[str, str]) -> list[str]:
+def openable_joints(articulation: Articulation, labels: dict[str, str], side: float) -> list[str]:
     """The movable joints whose part opens (``OPENABLE_PARTS``; a part ``labels`` do not name,
     as in edited objects whose links were renamed, counts as one) and is large enough to be
-    seen moving (``MIN_PART_SHARE``)."""
-    side, meshes = largest_side(articulation), articulation.link_meshes
+    seen moving (``MIN_PART_SHARE`` of the object's largest ``side``)."""
+    meshes = articulation.link_meshes
 
     def seen(link: str) -> bool:
         return link in meshes and float(np.linalg.norm(meshes[link].extents)) >= MIN_PART_SHARE * side
@@ -192,7 +192,18 @@ def openable_joints(articulation: Articulation, labels: dict[str, str]) -> list[
     ]
 
 
-def _load_checked(folder: Path) -> Articulation:
+@dataclass(frozen=True)
+class _Checked:
+    """A folder's object as written, once checked: what loading it needs."""
+
+    articulation: Articulation
+    openable: list[str]
+    """``openable_joints``: the same names at any scale."""
+    side: float
+    """``largest_side`` of the object as written."""
+
+
+def _load_checked(folder: Path) -> _Checked:
     """The folder's articulation as written, every mesh file present, at least one part that opens."""
     urdf = folder / "mobility.urdf"
     if not urdf.is_file():
@@ -203,15 +214,16 @@ def _load_checked(folder: Path) -> Articulation:
             raise SimError(folder.name, "mesh file missing", str(file))
     if not articulation.joints:
         raise SimError(folder.name, "no movable joint (revolute, continuous or prismatic)", str(urdf))
-    labels = part_labels(folder)
-    if not openable_joints(articulation, labels):
+    labels, side = part_labels(folder), largest_side(articulation)
+    openable = openable_joints(articulation, labels, side)
+    if not openable:
         moving = sorted({labels.get(joint.child, "?") for joint in articulation.joints.values()})
         raise SimError(
             folder.name,
             f"no part that opens (its joints move only: {', '.join(moving)})",
             str(folder / "semantics.txt"),
         )
-    return articulation
+    return _Checked(articulation, openable, side)
 
 
 def refusal(folder: str | Path) -> str | None:
@@ -243,16 +255,15 @@ def load_object(
     another moving part are operated after it.
     """
     folder = Path(folder)
-    articulation = _load_checked(folder)
-    category = category_of(folder)
+    checked = _load_checked(folder)
+    articulation, movable, category = checked.articulation, checked.openable, category_of(folder)
     if workdir is not None:
         try:
-            scale = draw_scale(category, largest_side(articulation), rng)
+            scale = draw_scale(category, checked.side, rng)
         except ValueError as error:
             raise SimError(folder.name, str(error), str(articulation.path)) from None
         scaled = write_scaled_urdf(articulation.path, scale, workdir / f"partnet-{folder.name}.urdf")
         articulation = Articulation(scaled, folder.name)
-    movable = openable_joints(articulation, part_labels(folder))
     chosen = sorted(rng.choice(movable, size=min(max_joints, len(movable)), replace=False).tolist())
     order = _access_order(articulation, chosen, rng)
     closed_q = articulation.qpos({})
