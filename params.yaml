@@ -30,8 +30,8 @@ render_sim:
     - ../shared/realdata/partnet_mobility
     - ../shared/realdata/partnet_mobility_kitchen
   partnet_split_ratios: {train: 0.6, val: 0.1, test: 0.3}  # by a hash of the object id
-  partnet_split_salt: "1"      # the hash's salt: the first that leaves train and test objects in every
-                               #   seen category of more than one object (salt "" left no box in test)
+  partnet_split_salt: "7508"   # the hash's salt: the first that splits every seen category of the shared
+                               #   objects in proportion (object_split.first_stratified_salt)
   partnet_unseen: [table]      # kept out of training whole: tables hold drawers and doors as storage
                                #   furniture does, on other frames; 13 objects, the most after storage furniture
   partnet_samples_per_object: {train: 18, val: 4, test: 4}  # many demonstrations of each training object

@@ -16,6 +16,7 @@ from pipeline.shards.provenance import Provenance
 from pipeline.shards.writer import DatasetWriter
 from pipeline.sim import partnet
 from pipeline.sim.dataset import render_dataset
+from pipeline.sim.object_split import stratification_faults
 from pipeline.sim.pictures import plot_sample
 from pipeline.sim.render_params import RenderSimParams
 from pipeline.stage import open_stage
@@ -23,13 +24,21 @@ from pipeline.stage import open_stage
 log = logging.getLogger("render_sim")
 
 
-def split_rule(params: RenderSimParams) -> str:
-    """The PartNet-Mobility split in words, for the dataset card."""
+def split_rule(params: RenderSimParams, objects: dict[str, dict[str, str]]) -> str:
+    """The PartNet-Mobility split in words, for the dataset card; a split out of proportion is logged."""
     ratios = ", ".join(f"{k} {v:g}" for k, v in params.partnet_split_ratios.items())
     unseen = ", ".join(params.partnet_unseen) or "none"
+    categories = {object_id: entry["category"] for object_id, entry in objects.items()}
+    faults = stratification_faults(
+        categories, params.partnet_split_ratios, tuple(params.partnet_unseen), params.partnet_split_salt
+    )
+    for fault in faults:
+        log.warning("split out of proportion with salt %r: %s", params.partnet_split_salt, fault)
+    balance = "; ".join(faults) if faults else "every seen category in proportion (within one object)"
     return (
         f"PartNet-Mobility objects split by object: SHA-256 of `{params.partnet_split_salt}:<object id>` "
-        f"cut at {ratios} (adding an object moves no other); unseen categories, all in test: {unseen}."
+        f"cut at {ratios} (adding an object moves no other); unseen categories, all in test: {unseen}. "
+        f"Balance: {balance}."
     )
 
 
@@ -48,7 +57,7 @@ def main() -> None:
     dimensions = {"frames": config.settings.frames, "points": config.settings.points}
     with DatasetWriter(typed.output, "sequence", dimensions, provenance) as writer:
         report = render_dataset(config, lambda split, row: writer.write_rows(split, [row]), keep_first)
-        writer.objects, writer.object_split_rule = report.objects, split_rule(typed)
+        writer.objects, writer.object_split_rule = report.objects, split_rule(typed, report.objects)
         (writer.staging / "meta").mkdir(exist_ok=True)
         (writer.staging / "meta" / "failures.json").write_text(json.dumps(report.failures, indent=2) + "\n")
         (writer.staging / "meta" / "refused.json").write_text(json.dumps(report.refused, indent=2) + "\n")

@@ -72,8 +72,8 @@ class RenderSimParams:
         default_factory=lambda: {"train": 0.6, "val": 0.1, "test": 0.3}
     )
     """Shares of the PartNet-Mobility objects per split, by a hash of the object id."""
-    partnet_split_salt: str = ""
-    """Salt of that hash."""
+    partnet_split_salt: str = "7508"
+    """Salt of that hash (``object_split.first_stratified_salt`` of the shared objects)."""
     partnet_unseen: tuple[str, ...] = ("table",)
     """PartNet categories kept out of training whole (the unseen-category test set)."""
     partnet_real_size: bool = True

@@ -6,7 +6,17 @@ from collections import Counter
 
 import pytest
 
-from pipeline.sim.object_split import hash_share, object_split, split_objects
+from pipeline.params import read_block
+from pipeline.sim import partnet
+from pipeline.sim.object_split import (
+    first_stratified_salt,
+    hash_share,
+    object_split,
+    split_objects,
+    stratification_faults,
+)
+from pipeline.sim.render_params import RenderSimParams
+from tests.conftest import REPO, require
 
 RATIOS = {"train": 0.6, "val": 0.1, "test": 0.3}
 
@@ -47,3 +57,32 @@ def test_bad_ratios_are_refused() -> None:
         object_split("x", {"train": 0.5, "tset": 0.5})
     with pytest.raises(ValueError, match="split ratios"):
         object_split("x", {"train": -1.0, "test": 2.0})
+
+
+def test_a_split_out_of_proportion_is_named_and_a_salt_in_proportion_found() -> None:
+    objects = {
+        f"{category}-{i}": category for category, size in (("box", 7), ("oven", 6)) for i in range(size)
+    }
+    objects["door-0"] = "door"
+    faults_by_salt = {str(n): stratification_faults(objects, RATIOS, salt=str(n)) for n in range(40)}
+    assert any(faults for faults in faults_by_salt.values())
+    fault = next(faults for faults in faults_by_salt.values() if faults)[0]
+    assert fault.split(":")[0] in {"box", "oven", "door"} and "of" in fault
+    salt = first_stratified_salt(objects, RATIOS)
+    assert stratification_faults(objects, RATIOS, salt=salt) == []
+    counts = Counter(
+        (objects[key], split) for key, split in split_objects(objects, RATIOS, salt=salt).items()
+    )
+    assert counts["box", "train"] in (4, 5) and counts["door", "train"] == 1
+    assert stratification_faults({"t-1": "table"}, RATIOS, unseen=("table",)) == []
+
+
+def test_the_configured_salt_splits_the_shared_objects_in_proportion() -> None:
+    params = read_block(REPO / "params.yaml", "render_sim", RenderSimParams)
+    folders = partnet.find_objects([str(require(REPO / d)) for d in params.partnet_dirs])
+    categories = {f.name: partnet.category_of(f) for f in folders if partnet.refusal(f) is None}
+    assert len(categories) >= 70
+    faults = stratification_faults(
+        categories, params.partnet_split_ratios, tuple(params.partnet_unseen), params.partnet_split_salt
+    )
+    assert faults == []
