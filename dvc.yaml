@@ -16,8 +16,9 @@ stages:
       - pipeline/oksm
       - pipeline/schemas
       - pipeline/shards
-      - ${fit_tracks.tracks_dir}
+      - ${realdata}/${fit_tracks.tracks_dir}
     params:
+      - realdata
       - fit_tracks
     metrics:
       - ${fit_tracks.metrics}:
@@ -43,8 +44,8 @@ stages:
       - pipeline/shards
       - pipeline/sim
       - pipeline/schemas
-      - ${render_sim.partnet_dirs[0]}
-      - ${render_sim.partnet_dirs[1]}
+      - ${realdata}/${render_sim.partnet_dirs[0]}
+      - ${realdata}/${render_sim.partnet_dirs[1]}
     params:
       - render_sim
     metrics:
@@ -200,7 +201,6 @@ stages:
       - ${train.data}
     params:
       - train
-      - render_sim.frames
     outs:
       - ${train.output}
       - ${train.live}:
@@ -224,7 +224,6 @@ stages:
       - ${finetune.data}
     params:
       - finetune
-      - render_sim.frames
     outs:
       - ${finetune.output}
       - ${finetune.live}:
@@ -283,7 +282,9 @@ stages:
       - pipeline/sim
       - ${plan.model}
       - ${plan.data}
+      - ${realdata}/${plan.robot.urdf}
     params:
+      - realdata
       - plan
     outs:
       - ${plan.pictures}

@@ -1,9 +1,12 @@
 # One block per DVC stage; `dvc exp run -S block.key=value` overrides any of them.
 
+realdata: ../shared/realdata   # the real data (PartNet-Mobility, tracks, robots): the only place naming it;
+                               #   the paths into it below are relative to it
+
 fit_tracks:
   # Sturm's recorded tracks of real doors and drawers (TUM articulation stack); the
-  # folder names give the joint class. Relative to the repository root.
-  tracks_dir: ../shared/realdata/articulation_tracks/sturm_tum_articulation
+  # folder names give the joint class. Under `realdata`.
+  tracks_dir: articulation_tracks/sturm_tum_articulation
   sigma_position: 0.005        # m, position noise floor of the likelihood
   sigma_rotation_deg: 2.0      # deg, orientation noise floor (pose tracks)
   outlier_ratio: 0.05          # prior share of outlier frames (uniform mixture component)
@@ -27,8 +30,8 @@ render_sim:
   split_ratios: {train: 0.48, val: 0.06, test: 0.46}  # procedural, per category
   held_out: [furniture]        # procedural categories kept out of training (test only)
   partnet_dirs:                # folders searched for mobility.urdf; missing ones are skipped
-    - ../shared/realdata/partnet_mobility
-    - ../shared/realdata/partnet_mobility_kitchen
+    - partnet_mobility
+    - partnet_mobility_kitchen
   partnet_split_ratios: {train: 0.6, val: 0.1, test: 0.3}  # by a hash of the object id
   partnet_split_salt: "1"      # the hash's salt: the first that leaves train and test objects in every
                                #   seen category of more than one object (salt "" left no box in test)
@@ -211,7 +214,7 @@ plan:
   draws: 2                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
   mirror: true                 # each also seen mirrored, as evaluate.mirror
   robot:
-    urdf: ../shared/realdata/robots/sawyer/sawyer.urdf
+    urdf: robots/sawyer/sawyer.urdf  # under realdata
     end_effector: right_gripper_tip
     home: [0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161, 0.0, 0.0]  # first IK seed
   step_deg: 1.0                # arc step of a revolute joint

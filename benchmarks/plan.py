@@ -19,8 +19,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.params import read_block, realdata_root
 from pipeline.planning.execute import Execution, ExecutionConfig
 from pipeline.planning.paths import JointPath, PathConfig, plan
+from pipeline.planning.plan_params import PlanParams
 from pipeline.planning.robot import IKSolver, RobotConfig
 from pipeline.sim import demonstration, procedural
 from pipeline.sim.labels import camera_oksm
@@ -64,9 +66,13 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--seeds", type=int, default=1, help="objects per category")
-    parser.add_argument("--robot", default=RobotConfig.urdf, help="the arm's URDF")
+    parser.add_argument(
+        "--params", default="params.yaml", help="its realdata and plan.robot.urdf name the arm"
+    )
+    parser.add_argument("--robot", default=None, help="the arm's URDF (default: the params')")
     args = parser.parse_args()
-    robot = RobotConfig(urdf=args.robot)
+    arm = read_block(args.params, "plan", PlanParams).robot_config(realdata_root(args.params))
+    robot = RobotConfig(urdf=args.robot) if args.robot else arm
     print(f"{'object':<20} {'IK solves pruned':>16} {'full':>8} {'s pruned':>9} {'full':>7}  same choice")
     totals = np.zeros(4)
     with tempfile.TemporaryDirectory(prefix="oksm-plan-bench-") as work:

@@ -21,8 +21,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from pipeline.params import realdata_root
+
 GOAL = 2.0
-PARTNET = Path(__file__).resolve().parents[1].parent / "shared" / "realdata" / "partnet_mobility"
+REPO = Path(__file__).resolve().parents[1]
+PARTNET = REPO / realdata_root(REPO / "params.yaml") / "partnet_mobility"
 
 
 #: Benchmark name -> (back-end, camera shader); Open3D ignores the shader.

@@ -30,13 +30,14 @@ import torch
 
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.models.augment import augment
-from pipeline.models.job import new_model, train_config
+from pipeline.models.job import new_model
 from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import ENCODER_WIDTHS, build_model, with_motion
+from pipeline.models.networks import build_model, with_motion
 from pipeline.models.predict import predict
 from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.models.train import TrainConfig, batches, iterate_batches
-from pipeline.params import load_params
+from pipeline.models.train_params import TrainParams
+from pipeline.params import load_params, read_block
 from pipeline.shards.torch_dataset import ShardStream
 
 LOADER_GOAL, INFERENCE_GOAL_MS = 3.0, 20.0
@@ -106,8 +107,8 @@ def main() -> None:
     parser.add_argument("--params", default="params.yaml", help="its train block: batch, points, motion cues")
     args = parser.parse_args()
     torch.manual_seed(0)
-    params = load_params(args.params, "train")
-    config = train_config(params, "pokenet")  # batch, points and augmentation are the same for all
+    params = read_block(args.params, "train", TrainParams)
+    config = params.train_config("pokenet")  # batch, points and augmentation are the same for all
     train = batches(args.data, "train", config.batch_size, True, 0, config.cache_mb)
     decoding, _ = loader_rate(train, config, len(train))  # the first epoch decodes (and fills the cache)
     loading, made = loader_rate(train, config, args.batches)
@@ -130,7 +131,7 @@ def main() -> None:
     row = next(iter(stream))
     raw, pose = np.asarray(row["points"], np.float32), np.asarray(row["camera_pose"])
     worst_ratio, worst_ms = float("inf"), 0.0
-    encoder = tuple(params.get("encoder", ENCODER_WIDTHS))
+    encoder = params.encoder
     for kind in ("pokenet", "gru", "screwnet"):
         model = new_model(params, kind, frames)
         training = training_rate(model, made)
@@ -159,7 +160,7 @@ def main() -> None:
         print(f"{rates} {ms:13.1f} {full_ms:8.1f} {scored_ms:9.1f}")
     print(f"loader/model: worst {worst_ratio:.1f} (goal >= {LOADER_GOAL})")
     print(f"inference at batch 1 with its input: worst {worst_ms:.1f} ms (goal <= {INFERENCE_GOAL_MS})")
-    cues = tuple(params["motion_cues"]["pokenet"])
+    cues = params.cues("pokenet")
     per_point = build_model("pokenet", frames, cues, encoder=encoder).get_submodule("encoder.mlp")
     with torch.no_grad():  # Pokenet's per-point features of the first batch, before pooling
         features = per_point(with_motion(made[0].points, cues).flatten(0, 1))

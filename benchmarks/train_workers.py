@@ -17,19 +17,20 @@ import argparse
 import json
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.models.job import run_jobs, training_jobs
-from pipeline.params import load_params
+from pipeline.models.train_params import TrainParams
+from pipeline.params import read_block
+from pipeline.shards.info import DatasetInfo
 
 
-def timed_jobs(params: dict[str, Any], frames: int, root: Path, workers: int, threads: int) -> float:
+def timed_jobs(params: TrainParams, frames: int, root: Path, workers: int, threads: int) -> float:
     """Seconds to train every model of ``params`` into ``root``, ``workers`` at a time."""
-    jobs = training_jobs(
-        params, [str(kind) for kind in params["models"]], frames, root / "models", root / "live"
-    )
+    params = replace(params, output=str(root / "models"), live=str(root / "live"))
+    jobs = training_jobs(params, list(params.models), frames)
     start = time.perf_counter()
     run_jobs(jobs, workers, threads)
     return time.perf_counter() - start
@@ -49,10 +50,10 @@ def main() -> None:
     parser.add_argument("--params", default="params.yaml")
     parser.add_argument("--epochs", type=int, default=8)
     args = parser.parse_args()
-    params = dict(load_params(args.params, "train"), epochs=args.epochs)
-    frames = int(load_params(args.params, "render_sim")["frames"])
-    kinds = [str(kind) for kind in params["models"]]
-    workers, threads = int(params["workers"]), int(params["threads"])
+    params = replace(read_block(args.params, "train", TrainParams), epochs=args.epochs)
+    frames = DatasetInfo.read(params.data).dimensions["frames"]
+    kinds = [str(kind) for kind in params.models]
+    workers, threads = params.workers, params.threads
     with tempfile.TemporaryDirectory(prefix="oksm-train-workers-") as folder:
         before, now = Path(folder) / "before", Path(folder) / "now"
         one_by_one = timed_jobs(params, frames, before, 1, 0)

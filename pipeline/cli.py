@@ -11,12 +11,10 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.evaluation.evaluate_params import EvaluateParams
+from pipeline.fitting.fit_params import FitTracksParams
 from pipeline.kernels import pin_cpu_kernels
-
-#: Point subsets of each frame a model sees in ``predict`` and ``evaluate``, its predictions
-#: combined (``pipeline.models.predict.combine_draws``): the evaluate stage's default
-#: (``evaluate.draws``, each subset also seen mirrored), so that both score alike.
-DRAWS = 2
+from pipeline.params import default_of
 
 
 def _fit(args: argparse.Namespace) -> int:
@@ -247,11 +245,12 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 def _add_draw_options(parser: argparse.ArgumentParser) -> None:
     """How a model sees each sample: point subsets, and each also mirrored (``predict``)."""
-    parser.add_argument("--draws", type=int, default=DRAWS, help="point subsets a frame, combined")
+    draws = default_of(EvaluateParams, "draws")
+    parser.add_argument("--draws", type=int, default=draws, help="point subsets a frame, combined")
     parser.add_argument(
         "--mirror",
         action=argparse.BooleanOptionalAction,
-        default=True,
+        default=default_of(EvaluateParams, "mirror"),
         help="also see each subset mirrored left to right, the predictions combined",
     )
 
@@ -263,8 +262,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     fit = commands.add_parser("fit", help="classify and fit joint tracks (x y z [qx qy qz qw] per line)")
     fit.add_argument("tracks", nargs="+", type=Path)
-    fit.add_argument("--sigma-position", type=float, default=0.005, help="noise floor, m")
-    fit.add_argument("--min-sweep", type=float, default=20.0, help="point tracks: least hinge sweep, deg")
+    sigma, sweep = (
+        default_of(FitTracksParams, "sigma_position"),
+        default_of(FitTracksParams, "min_revolute_sweep_deg"),
+    )
+    fit.add_argument("--sigma-position", type=float, default=sigma, help="noise floor, m")
+    fit.add_argument("--min-sweep", type=float, default=sweep, help="point tracks: least hinge sweep, deg")
     fit.set_defaults(run=_fit)
     validate = commands.add_parser("validate", help="check OKSM JSON files")
     validate.add_argument("files", nargs="+", type=Path)

@@ -6,10 +6,11 @@ import argparse
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, TypeVar
 
 from pipeline.kernels import pin_cpu_kernels
-from pipeline.params import load_params, validate_block
+from pipeline.params import load_params, realdata_root, validate_block
 
 T = TypeVar("T")
 
@@ -32,6 +33,15 @@ class Stage:
     def block(self, name: str) -> dict[str, Any]:
         """Another block of the same params file (a stage that reads one of another's keys)."""
         return load_params(self.args.params, name)
+
+    @property
+    def realdata(self) -> Path:
+        """The real-data folder of the params file (``realdata``): paths into it are relative to it."""
+        return realdata_root(self.args.params)
+
+    def typed_block(self, name: str, definition: type[T]) -> T:
+        """Another block of the same params file, validated as its typed ``definition``."""
+        return validate_block(self.block(name), definition, name, self.args.params)
 
 
 def open_stage(

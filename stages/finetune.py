@@ -10,14 +10,16 @@ from __future__ import annotations
 from pathlib import Path
 
 from pipeline.models.job import run
+from pipeline.models.train_params import FinetuneParams
+from pipeline.shards.info import DatasetInfo
 from pipeline.stage import open_stage
 
 
 def main() -> None:
     stage = open_stage("finetune", __doc__, pins_torch=True)
-    params = stage.params
-    frames = int(stage.block("render_sim")["frames"])
-    run(params, "pokenet", frames, str(params["init"]), Path(params["output"]), Path(params["live"]))
+    params = stage.typed(FinetuneParams)
+    frames = DatasetInfo.read(Path(params.data)).dimensions["frames"]
+    run(params, "pokenet", frames, params.init, Path(params.output), Path(params.live))
 
 
 if __name__ == "__main__":

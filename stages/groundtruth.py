@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 import shutil
 from pathlib import Path
 
-from pipeline.fitting import FitConfig
+from pipeline.groundtruth.groundtruth_params import GroundtruthParams
 from pipeline.groundtruth.session import session_ground_truth
 from pipeline.io import atomic_write_text
 from pipeline.stage import open_stage
@@ -23,13 +22,9 @@ log = logging.getLogger("groundtruth")
 
 
 def main() -> None:
-    params = open_stage("groundtruth", __doc__).params
-    config = FitConfig(
-        sigma_position=float(params["sigma_position"]),
-        sigma_rotation=math.radians(float(params["sigma_rotation_deg"])),
-    )
-    frames, output = Path(params["frames"]), Path(params["output"])
-    pictures = Path(params["pictures"])
+    params = open_stage("groundtruth", __doc__).typed(GroundtruthParams)
+    config = params.fit_config()
+    frames, output, pictures = Path(params.frames), Path(params.output), Path(params.pictures)
     for folder in (output, pictures):
         shutil.rmtree(folder, ignore_errors=True)
         folder.mkdir(parents=True)

@@ -14,22 +14,22 @@ from pathlib import Path
 
 from pipeline.io import atomic_path, atomic_write_text
 from pipeline.models.readme import replace_section, results_section
+from pipeline.models.readme_params import ReadmeParams
 from pipeline.stage import open_stage
 
 
 def main() -> None:
-    params = open_stage("readme", __doc__).params
+    params = open_stage("readme", __doc__).typed(ReadmeParams)
     evaluated = {
-        name: json.loads((Path(params["evaluate"]) / f"{name}.json").read_text()) for name in params["models"]
+        name: json.loads((Path(params.evaluate) / f"{name}.json").read_text()) for name in params.models
     }
-    planned = json.loads(Path(params["plan"]).read_text())
-    with atomic_path(params["picture"]) as temporary:
-        shutil.copyfile(params["source_picture"], temporary)
-    featured = params["featured"]
-    paired_file = Path(params["evaluate"]) / f"paired_{featured}.json"
-    paired = (json.loads(paired_file.read_text()), featured, params["paired_set"])
-    section = results_section(evaluated, planned, list(params["sets"]), params["picture"], paired)
-    readme = Path(params["readme"])
+    planned = json.loads(Path(params.plan).read_text())
+    with atomic_path(params.picture) as temporary:
+        shutil.copyfile(params.source_picture, temporary)
+    paired_file = Path(params.evaluate) / f"paired_{params.featured}.json"
+    paired = (json.loads(paired_file.read_text()), params.featured, params.paired_set)
+    section = results_section(evaluated, planned, list(params.sets), params.picture, paired)
+    readme = Path(params.readme)
     atomic_write_text(readme, replace_section(readme.read_text(), section))
 
 

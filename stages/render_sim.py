@@ -36,7 +36,7 @@ def split_rule(params: RenderSimParams) -> str:
 def main() -> None:
     stage = open_stage("render_sim", __doc__)
     params, typed = stage.params, stage.typed(RenderSimParams)
-    config = typed.dataset_config()
+    config = typed.dataset_config(stage.realdata)
     folders = partnet.find_objects(list(config.partnet_dirs))
     log.info("%d PartNet-Mobility object(s) under %s", len(folders), ", ".join(config.partnet_dirs) or "-")
     provenance = Provenance.collect(inputs=folders, params=params)

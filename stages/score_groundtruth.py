@@ -17,6 +17,7 @@ import numpy as np
 from pipeline.evaluation import write_metrics
 from pipeline.groundtruth.links import PartTrack
 from pipeline.groundtruth.score import pose_errors, score_oksm
+from pipeline.groundtruth.scoring_params import ScoreGroundtruthParams
 from pipeline.oksm import oksm_from_dict
 from pipeline.recorder.record import marker_corners_camera1
 from pipeline.stage import open_stage
@@ -32,7 +33,7 @@ def _stats(values: list[float]) -> dict[str, float]:
 
 
 def main() -> None:
-    params = open_stage("score_groundtruth", __doc__).params
+    params = open_stage("score_groundtruth", __doc__).typed(ScoreGroundtruthParams)
     corners: list[float] = []
     motion_mm: list[float] = []
     motion_deg: list[float] = []
@@ -40,9 +41,9 @@ def main() -> None:
     orders: list[bool] = []
     dofs: list[bool] = []
     sessions: dict[str, dict[str, bool]] = {}
-    for truth_file in sorted(Path(params["truth"]).glob("*.json")):
+    for truth_file in sorted(Path(params.truth).glob("*.json")):
         truth = json.loads(truth_file.read_text())
-        estimate_file = Path(params["groundtruth"]) / truth_file.name
+        estimate_file = Path(params.groundtruth) / truth_file.name
         estimate: dict[str, Any] = (
             json.loads(estimate_file.read_text()) if estimate_file.exists() else {"error": "missing"}
         )
@@ -84,7 +85,7 @@ def main() -> None:
         "order_accuracy": float(np.mean(orders)) if orders else 0.0,
         "per_session": sessions,
     }
-    write_metrics(metrics, params["metrics"])
+    write_metrics(metrics, params.metrics)
     log.info(
         "corner error median %.2f mm, axis direction median %.2f deg, order right %d/%d",
         _stats(corners)["median"],

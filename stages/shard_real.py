@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.groundtruth.samples import recording_sample
+from pipeline.groundtruth.scoring_params import ShardRealParams
 from pipeline.oksm import oksm_from_dict
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.reader import open_dataset
@@ -25,15 +26,17 @@ log = logging.getLogger("shard_real")
 
 
 def main() -> None:
-    params = open_stage("shard_real", __doc__).params
-    frames_root, truth_root = Path(params["frames"]), Path(params["groundtruth"])
+    stage = open_stage("shard_real", __doc__)
+    params = stage.typed(ShardRealParams)
+    frames_root, truth_root = Path(params.frames), Path(params.groundtruth)
     results = [json.loads(p.read_text()) for p in sorted(truth_root.glob("*.json"))]
     usable = [r for r in results if "error" not in r and r["oksm"]["joints"]]
-    rng = np.random.default_rng(int(params["seed"]))
-    splits = split_counts(len(usable), {k: float(v) for k, v in params["split_ratios"].items()})
+    rng = np.random.default_rng(params.seed)
+    splits = split_counts(len(usable), {str(k): v for k, v in params.split_ratios.items()})
     splits = [splits[i] for i in rng.permutation(len(usable))]
-    dimensions = {"frames": int(params["frames_per_sample"]), "points": int(params["points"])}
-    with DatasetWriter(params["output"], "sequence", dimensions, Provenance.collect(params=params)) as writer:
+    dimensions = {"frames": params.frames_per_sample, "points": params.points}
+    provenance = Provenance.collect(params=stage.params)
+    with DatasetWriter(params.output, "sequence", dimensions, provenance) as writer:
         for result, split in zip(usable, splits, strict=True):
             root = frames_root / result["session"]
             dataset = open_dataset(root, "demo")

@@ -13,25 +13,24 @@ import argparse
 from pathlib import Path
 
 from pipeline.models.job import run_jobs, training_jobs
+from pipeline.models.train_params import MODELS, TrainParams
+from pipeline.shards.info import DatasetInfo
 from pipeline.stage import open_stage
-
-KINDS = ("pokenet", "gru", "screwnet")
 
 
 def _arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--model", action="append", choices=KINDS, help="train only this one (repeatable)")
+    parser.add_argument("--model", action="append", choices=MODELS, help="train only this one (repeatable)")
 
 
 def main() -> None:
     stage = open_stage("train", __doc__, pins_torch=True, add_arguments=_arguments)
-    params, args = stage.params, stage.args
-    frames = int(stage.block("render_sim")["frames"])
-    kinds = args.model or [str(kind) for kind in params["models"]]
-    unknown = sorted(set(kinds) - set(KINDS))
-    if unknown:
-        raise SystemExit(f"{args.params}: train.models names unknown models {unknown}; known: {list(KINDS)}")
-    jobs = training_jobs(params, kinds, frames, Path(params["output"]), Path(params["live"]))
-    run_jobs(jobs, int(params.get("workers", 1)), int(params.get("threads", 0)))
+    params = stage.typed(TrainParams)
+    frames = DatasetInfo.read(Path(params.data)).dimensions["frames"]
+    kinds = stage.args.model or list(params.models)
+    missing = [kind for kind in kinds if kind not in params.motion_cues]
+    if missing:
+        raise SystemExit(f"{stage.args.params}: train.motion_cues names no cues for {missing}")
+    run_jobs(training_jobs(params, kinds, frames), params.workers, params.threads)
 
 
 if __name__ == "__main__":

@@ -10,9 +10,10 @@ import pytest
 
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.oksm import OKSM, Joint
+from pipeline.params import realdata_root
 
 REPO = Path(__file__).resolve().parents[1]
-REALDATA = REPO.parent / "shared" / "realdata"
+REALDATA = REPO / realdata_root(REPO / "params.yaml")
 
 
 def require(path: Path) -> Path:

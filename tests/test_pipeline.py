@@ -11,8 +11,9 @@ from typing import Any
 import pytest
 import yaml
 
+from pipeline.params import realdata_root
 from pipeline.shards.info import DatasetInfo
-from tests.conftest import REPO, require
+from tests.conftest import REALDATA, REPO, require
 
 
 def _commit(work: Path, message: str) -> None:
@@ -36,7 +37,7 @@ def _metrics_diff_after_seed(work: Path, params: dict[str, Any], seed: int) -> d
 
 @pytest.mark.slow
 def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
-    shared = require(REPO.parent / "shared")
+    realdata = require(REALDATA)
     work = tmp_path / "repo"
     tracked = subprocess.run(
         ["git", "ls-files"], cwd=REPO, check=True, capture_output=True, text=True
@@ -45,23 +46,27 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
         if (REPO / name).is_file():
             (work / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(REPO / name, work / name)
-    (tmp_path / "shared").symlink_to(shared)  # params name ../shared/realdata
+    tiny_realdata = work / realdata_root(work / "params.yaml")  # the params' realdata, seen from the copy
+    tiny_realdata.mkdir(parents=True)
+    for entry in realdata.iterdir():
+        (tiny_realdata / entry.name).symlink_to(entry)
     (work / "metrics" / "fit_tracks.json").unlink(missing_ok=True)
     for name in ("render_sim", "ingest", "groundtruth"):
         (work / "metrics" / f"{name}.json").unlink(missing_ok=True)
-    realdata = shared / "realdata"
-    objects = tmp_path / "partnet"  # by the hash (salt 1): 7310 train, 100189 test, 22339 a table (unseen)
+    objects = (
+        tiny_realdata / "tiny_partnet"
+    )  # by the hash (salt 7508): 100189 train, 7310 test, 22339 a table
     for folder in ("partnet_mobility/7310", "partnet_mobility/100189", "partnet_mobility_kitchen/22339"):
         (objects / Path(folder).name).parent.mkdir(parents=True, exist_ok=True)
         (objects / Path(folder).name).symlink_to(require(realdata / folder))
     (objects / "32354").symlink_to(require(realdata / "partnet_mobility_kitchen" / "32354"))  # refused
-    empty = tmp_path / "more-partnet"  # params name two folders (dvc.yaml's deps)
+    empty = tiny_realdata / "more_partnet"  # params name two folders (dvc.yaml's deps)
     empty.mkdir()
     params = yaml.safe_load((work / "params.yaml").read_text())
     params["render_sim"].update(  # tiny: two categories, four PartNet objects, small clouds
         per_category={"microwave": 10, "furniture": 1},  # 8 train, 1 val, 1 test
         split_ratios={"train": 0.8, "val": 0.1, "test": 0.1},
-        partnet_dirs=[str(objects), str(empty)],
+        partnet_dirs=[objects.name, empty.name],
         partnet_samples_per_object={"train": 2, "val": 1, "test": 1},
         points=128,
         width=160,
@@ -86,12 +91,12 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert metrics["accuracy"]["mean"] >= 0.95
     assert (work / "plots" / "fit_tracks" / "tracks.png").stat().st_size > 10_000
     info = DatasetInfo.read(work / "data" / "shards" / "sim")
-    assert info.splits["test"].per_category == {"furniture": 1, "microwave": 1, "box": 1, "table": 1}
-    assert info.splits["train"].per_category == {"microwave": 8 + 2}  # procedural and PartNet 7310
+    assert info.splits["test"].per_category == {"furniture": 1, "microwave": 1 + 1, "table": 1}
+    assert info.splits["train"].per_category == {"microwave": 8, "box": 2}  # procedural, PartNet 100189
     assert info.samples == 11 + 4
     assert {k: v["split"] for k, v in info.objects.items()} == {
-        "7310": "train",
-        "100189": "test",
+        "7310": "test",
+        "100189": "train",
         "22339": "test",
     }
     assert info.objects["22339"]["set"] == "unseen"
@@ -123,7 +128,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert evaluated["sim_test"]["overall"]["samples"] == 1
     assert (
         evaluated["partnet_test"]["overall"]["samples"] == 1
-        and "box" in evaluated["partnet_test"]["per_category"]
+        and "microwave" in evaluated["partnet_test"]["per_category"]
     )
     assert evaluated["partnet_unseen"]["overall"]["samples"] == 1
     assert "table" in evaluated["partnet_unseen"]["per_category"]
@@ -133,7 +138,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert "| overall | pokenet |" in (work / "reports" / "results.md").read_text()
     paired = json.loads((work / "metrics" / "evaluate" / "paired_pokenet.json").read_text())
     assert paired["partnet_test"]["gru"]["overall"]["samples"] == 1  # sample by sample, the same one
-    assert "| against | box |" in (work / "README.md").read_text()
+    assert "| against | microwave |" in (work / "README.md").read_text()
     assert (work / "plots" / "evaluate" / "paired_partnet_test.png").stat().st_size > 10_000
     # Two runs that differ by their seed: dvc metrics diff shows the numbers that changed.
     _commit(work, "run 1")

@@ -1,4 +1,4 @@
-"""A training job as the DVC stages run it: params to a TrainConfig, train, save model and card.
+"""A training job as the DVC stages run it: a typed params block, train, save model and card.
 
 ``run_jobs`` trains several models at once, each in its own process with a fixed number of
 torch threads: on 2 cores three single-threaded trainings side by side finish sooner than the
@@ -11,61 +11,31 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
 
 import torch
 from torch import nn
 
-from pipeline.models.augment import AugmentConfig
 from pipeline.models.card import data_hashes, model_card, write_card
-from pipeline.models.losses import LossWeights
 from pipeline.models.networks import build_model
-from pipeline.models.train import TrainConfig, device, load_checkpoint, save_checkpoint, train
+from pipeline.models.train import device, load_checkpoint, save_checkpoint, train
+from pipeline.models.train_params import Recipe, TrainParams
 from pipeline.workers import spawn_map
 
 log = logging.getLogger(__name__)
 
 
-def train_config(params: dict[str, Any], model: str) -> TrainConfig:
-    """A TrainConfig from a ``train`` or ``finetune`` params block."""
-    return TrainConfig(
-        model=model,
-        epochs=int(params["epochs"]),
-        batch_size=int(params["batch_size"]),
-        points=int(params["points"]),
-        learning_rate=float(params["learning_rate"]),
-        weight_decay=float(params["weight_decay"]),
-        warmup_share=float(params["warmup_share"]),
-        clip_norm=float(params["clip_norm"]),
-        seed=int(params["seed"]),
-        loss=LossWeights(**{k: float(v) for k, v in params["loss"].items()}),
-        augment=AugmentConfig(**{k: float(v) for k, v in params["augment"].items()}),
-        cache_mb=float(params.get("cache_mb", 0.0)),
-        ema_decay=float(params.get("ema_decay", 0.0)),
-    )
-
-
-def new_model(params: dict[str, Any], kind: str, frames: int) -> nn.Module:
-    """A freshly initialised ``kind`` model as a ``train`` params block describes it: the motion
+def new_model(params: TrainParams, kind: str, frames: int) -> nn.Module:
+    """A freshly initialised ``kind`` model as a ``train`` block describes it: the motion
     channels it reads (``motion_cues``), ``direction_shrink``, ``encoder`` and ``dropout``."""
-    missing = [key for key in ("motion_cues", "direction_shrink", "encoder", "dropout") if key not in params]
-    if missing or kind not in params["motion_cues"]:
-        absent = ", ".join(f"train.{key}" for key in missing) or f"train.motion_cues.{kind}"
-        raise SystemExit(f"params.yaml: {absent} missing (every model's recipe is named in params)")
     return build_model(
-        kind,
-        frames,
-        tuple(params["motion_cues"][kind]),
-        float(params["direction_shrink"]),
-        tuple(params["encoder"]),
-        float(params["dropout"]),
+        kind, frames, params.cues(kind), params.direction_shrink, params.encoder, params.dropout
     )
 
 
 def run(
-    params: dict[str, Any],
+    params: Recipe,
     kind: str,
     frames: int,
     init: str | None,
@@ -78,10 +48,15 @@ def run(
     from dvclive.live import Live
     from scmrepo.exceptions import SCMError
 
-    config = train_config(params, kind)
+    config = params.train_config(kind)
     torch.manual_seed(config.seed)  # the initial weights too: two runs give the same model
     # A fine-tune keeps its init's cues, shrink, widths and dropout.
-    model = new_model(params, kind, frames) if init is None else load_checkpoint(init)[0]
+    if init is not None:
+        model = load_checkpoint(init)[0]
+    elif isinstance(params, TrainParams):
+        model = new_model(params, kind, frames)
+    else:
+        raise ValueError("a model trained from scratch needs a train block (TrainParams)")
     start = time.perf_counter()
     try:
         live = Live(str(live_dir), dvcyaml=None, save_dvc_exp=False, report=None)
@@ -89,15 +64,15 @@ def run(
         raise RuntimeError(f"dvclive cannot log to {live_dir}: {error}; make a first git commit") from error
     with live:
         model, result = train(
-            model, config, params["data"], params["data"], live, label=output.name, position=position
+            model, config, params.data, params.data, live, label=output.name, position=position
         )
     result.update(
         seconds=time.perf_counter() - start,
         device=device(),
         parameters=sum(p.numel() for p in model.parameters()),
     )
-    data = {"train": params["data"], "init": init, "hashes": data_hashes(params["data"])}
-    card = model_card(kind, params, data, result)
+    data = {"train": params.data, "init": init, "hashes": data_hashes(params.data)}
+    card = model_card(kind, asdict(params), data, result)
     save_checkpoint(model, kind, frames, output / "model.pt", card)
     write_card(output, card)
     log.info("%s: best val loss %.3f in %.0f s -> %s", kind, result["best_score"], result["seconds"], output)
@@ -107,7 +82,7 @@ def run(
 class TrainingJob:
     """One model to train from scratch, as ``run_jobs`` hands it to a worker."""
 
-    params: dict[str, Any]
+    params: TrainParams
     """The ``train`` params block."""
     kind: str
     """The model: pokenet, gru or screwnet."""
@@ -121,11 +96,10 @@ class TrainingJob:
     """Line of this job's progress bar."""
 
 
-def training_jobs(
-    params: dict[str, Any], kinds: Sequence[str], frames: int, output: Path, live: Path
-) -> list[TrainingJob]:
-    """One job per model of ``kinds``: checkpoints to ``output/<kind>``, curves to
-    ``live/<kind>``, a progress-bar line each."""
+def training_jobs(params: TrainParams, kinds: Sequence[str], frames: int) -> list[TrainingJob]:
+    """One job per model of ``kinds``: checkpoints to ``<output>/<kind>``, curves to
+    ``<live>/<kind>``, a progress-bar line each."""
+    output, live = Path(params.output), Path(params.live)
     return [
         TrainingJob(params, kind, frames, output / kind, live / kind, position)
         for position, kind in enumerate(kinds)

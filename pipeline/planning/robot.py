@@ -19,7 +19,7 @@ Array = NDArray[np.float64]
 class RobotConfig:
     """Which arm, and how it is driven."""
 
-    urdf: str = "../shared/realdata/robots/sawyer/sawyer.urdf"
+    urdf: str
     """The arm's URDF (the paper's Sawyer; its SRDF next to it filters self-collisions)."""
     end_effector: str = "right_gripper_tip"
     """Link whose pose the paths give (the point between the finger tips, +z = approach)."""

@@ -41,7 +41,7 @@ SOURCES = ("procedural", "partnet")
 class TrialConfig:
     """Everything a planning trial needs."""
 
-    robot: RobotConfig = field(default_factory=RobotConfig)
+    robot: RobotConfig
     """The arm."""
     paths: PathConfig = field(default_factory=PathConfig)
     """Path steps and targets."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import AfterValidator, ConfigDict, Field
@@ -117,7 +118,7 @@ class RenderSimParams:
     seed: Count = 0
     """Base seed of every sample."""
 
-    def dataset_config(self) -> SimDatasetConfig:
+    def dataset_config(self, realdata: Path = Path()) -> SimDatasetConfig:
         """What the dataset holds and how each sample is rendered."""
         settings = SampleSettings(
             frames=self.frames,
@@ -135,7 +136,7 @@ class RenderSimParams:
         )
         return SimDatasetConfig(
             per_category=dict(self.per_category),
-            partnet_dirs=self.partnet_dirs,
+            partnet_dirs=tuple(str(realdata / folder) for folder in self.partnet_dirs),
             partnet_samples_per_object=dict(self.partnet_samples_per_object),
             split_ratios=dict(self.split_ratios),
             partnet_split_ratios=dict(self.partnet_split_ratios),

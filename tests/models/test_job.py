@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import torch
 
 from pipeline.models.job import run_jobs, training_jobs
 from pipeline.models.train import load_checkpoint
-from pipeline.params import load_params
+from pipeline.models.train_params import TrainParams
+from pipeline.params import read_block
 from pipeline.shards import DatasetWriter, Provenance
 from tests.conftest import REPO
 from tests.shards.helpers import DIMS, sample_rows
@@ -22,16 +24,18 @@ def _shards(root: Path) -> Path:
     return root
 
 
-def _train(params: dict[str, object], root: Path, workers: int) -> dict[str, dict[str, torch.Tensor]]:
+def _train(params: TrainParams, root: Path, workers: int) -> dict[str, dict[str, torch.Tensor]]:
     kinds = ("pokenet", "gru")
-    jobs = training_jobs(params, kinds, 12, root / "models", root / "live")
+    jobs = training_jobs(replace(params, output=str(root / "models"), live=str(root / "live")), kinds, 12)
     run_jobs(jobs, workers, threads=1)
     return {kind: load_checkpoint(root / "models" / kind / "model.pt")[0].state_dict() for kind in kinds}
 
 
 def test_models_trained_side_by_side_are_those_trained_one_after_another(tmp_path: Path) -> None:
-    params = dict(load_params(REPO / "params.yaml", "train"))
-    params.update(data=str(_shards(tmp_path / "sim")), epochs=2, batch_size=8, points=32, cache_mb=0)
+    params = read_block(REPO / "params.yaml", "train", TrainParams)
+    params = replace(
+        params, data=str(_shards(tmp_path / "sim")), epochs=2, batch_size=8, points=32, cache_mb=0
+    )
     threads = torch.get_num_threads()
     try:
         alone = _train(params, tmp_path / "one_by_one", workers=1)  # in this process

@@ -1,4 +1,4 @@
-"""Every real log under ../shared/realdata: which are read (and how many messages) and which are
+"""Every real log under the real-data folder: which are read (and how many messages) and which are
 refused, and why; broken files made here (truncated, empty) too."""
 
 from __future__ import annotations

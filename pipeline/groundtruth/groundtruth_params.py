@@ -1,0 +1,36 @@
+"""The ``groundtruth`` params block, typed: the only home of its defaults."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Annotated
+
+from pydantic import ConfigDict, Field
+
+from pipeline.fitting import FitConfig
+
+Positive = Annotated[float, Field(gt=0.0)]
+
+
+@dataclass(frozen=True)
+class GroundtruthParams:
+    """Each ingested session's ground-truth OKSM from its ArUco markers."""
+
+    __pydantic_config__ = ConfigDict(extra="forbid")
+    frames: str
+    """Folder of the ingested frame tables (one session folder each)."""
+    output: str
+    """Folder of one ground-truth JSON per session."""
+    pictures: str
+    """Folder of one picture per session (markers and axes on camera 1, states over time)."""
+    sigma_position: Positive = 0.003
+    """Noise floor of the joint fits on marker poses, metres."""
+    sigma_rotation_deg: Positive = 1.5
+    """Orientation noise floor of those fits, degrees."""
+
+    def fit_config(self) -> FitConfig:
+        """How each part's marker track is fitted."""
+        return FitConfig(
+            sigma_position=self.sigma_position, sigma_rotation=math.radians(self.sigma_rotation_deg)
+        )

@@ -1,0 +1,91 @@
+"""The ``plan`` params block, typed: the only home of its defaults."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Literal
+
+from pydantic import ConfigDict, Field
+
+from pipeline.planning.execute import ExecutionConfig
+from pipeline.planning.paths import PathConfig
+from pipeline.planning.robot import RobotConfig
+
+Positive = Annotated[float, Field(gt=0.0)]
+Count = Annotated[int, Field(ge=0)]
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """The robot that executes the OKSMs."""
+
+    __pydantic_config__ = ConfigDict(extra="forbid")
+    urdf: str
+    """Its URDF, under ``realdata``."""
+    end_effector: str = "right_gripper_tip"
+    """The link that grasps."""
+    home: tuple[float, ...] = (0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161, 0.0, 0.0)
+    """First IK seed, one value per joint."""
+
+
+@dataclass(frozen=True)
+class PlanParams:
+    """Execution of predicted and true OKSMs by the paper's robot in SAPIEN."""
+
+    __pydantic_config__ = ConfigDict(extra="forbid")
+    data: str
+    """Simulated shards: the objects of its test split, rebuilt as rendered."""
+    model: str
+    """Checkpoint whose predictions are executed."""
+    robot: RobotParams
+    """The robot."""
+    metrics: str
+    """Metrics file (success per source, predicted and true OKSMs)."""
+    report: str
+    """Markdown report of every trial."""
+    pictures: str
+    """Folder of frames of one predicted execution per category."""
+    per_category: Count = 3
+    """Procedural test objects per category."""
+    partnet_per_category: Count = 2
+    """PartNet-Mobility test objects per category (seen and unseen), one sample each."""
+    draws: Annotated[int, Field(gt=0)] = 2
+    """Point subsets the model sees of each object, predictions combined."""
+    mirror: bool = True
+    """Each also seen mirrored, as ``evaluate.mirror``."""
+    step_deg: Positive = 1.0
+    """Arc step of a revolute joint, degrees."""
+    step_m: Positive = 0.01
+    """Line step of a prismatic joint, metres."""
+    target_deg: Positive | None = None
+    """Opening of every revolute joint; null: the OKSM's demonstrated limit."""
+    target_m: Positive | None = None
+    """Opening of every prismatic joint, metres; null: the demonstrated limit."""
+    success_share: Annotated[float, Field(gt=0.0, le=1.0)] = 0.9
+    """Share of the target opening that counts as opened."""
+    max_deviation: Positive = 0.03
+    """Largest planned-vs-handle deviation of a success, metres."""
+    pictures_per_joint: Count = 6
+    """Frames of one predicted execution per category."""
+    shader: Literal["minimal", "default"] = "minimal"
+    """SAPIEN camera shader of those pictures."""
+    workers: Annotated[int, Field(gt=0)] = 2
+    """Objects executed side by side, one process each."""
+
+    def robot_config(self, realdata: Path) -> RobotConfig:
+        """The robot as these params name it (its URDF under ``realdata``)."""
+        urdf = str(realdata / self.robot.urdf)
+        return RobotConfig(urdf=urdf, end_effector=self.robot.end_effector, home=self.robot.home)
+
+    def path_config(self) -> PathConfig:
+        """How joint paths are stepped and how far."""
+        return PathConfig(
+            step_deg=self.step_deg, step_m=self.step_m, target_deg=self.target_deg, target_m=self.target_m
+        )
+
+    def execution_config(self) -> ExecutionConfig:
+        """How a trial is executed and judged."""
+        return ExecutionConfig(
+            success_share=self.success_share, max_deviation=self.max_deviation, shader=self.shader
+        )
