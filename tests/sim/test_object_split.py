@@ -16,7 +16,7 @@ from pipeline.sim.object_split import (
     stratification_faults,
 )
 from pipeline.sim.render_params import RenderSimParams
-from tests.conftest import REPO, require
+from tests.conftest import REALDATA, REPO, require
 
 RATIOS = {"train": 0.6, "val": 0.1, "test": 0.3}
 
@@ -79,7 +79,7 @@ def test_a_split_out_of_proportion_is_named_and_a_salt_in_proportion_found() -> 
 
 def test_the_configured_salt_splits_the_shared_objects_in_proportion() -> None:
     params = read_block(REPO / "params.yaml", "render_sim", RenderSimParams)
-    folders = partnet.find_objects([str(require(REPO / d)) for d in params.partnet_dirs])
+    folders = partnet.find_objects([str(require(REALDATA / d)) for d in params.partnet_dirs])
     categories = {f.name: partnet.category_of(f) for f in folders if partnet.refusal(f) is None}
     assert len(categories) >= 70
     faults = stratification_faults(
