@@ -9,12 +9,12 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
-      - pipeline/evaluation
       - pipeline/fitting
       - pipeline/geometry
       - pipeline/oksm
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
       - ${realdata}/${fit_tracks.tracks_dir}
     params:
@@ -36,14 +36,16 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
+      - pipeline/splits.py
       - pipeline/stage.py
       - pipeline/workers.py
-      - pipeline/evaluation
+      - pipeline/clouds
       - pipeline/geometry
       - pipeline/oksm
+      - pipeline/scoring
       - pipeline/shards
       - pipeline/sim
-      - pipeline/schemas
       - ${realdata}/${render_sim.partnet_dirs[0]}
       - ${realdata}/${render_sim.partnet_dirs[1]}
     params:
@@ -64,16 +66,16 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/workers.py
       - pipeline/calibration
       - pipeline/geometry
       - pipeline/oksm
-      - pipeline/recorder
       - pipeline/recordings
-      - pipeline/schemas
       - pipeline/shards
       - pipeline/sim
+      - pipeline/simrig
     params:
       - record
     outs:
@@ -89,12 +91,12 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
-      - pipeline/evaluation
       - pipeline/geometry
       - pipeline/oksm
       - pipeline/recordings
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
       - ${ingest.folders[0]}
     params:
@@ -114,15 +116,15 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/calibration
+      - pipeline/clouds
       - pipeline/fitting
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
-      - pipeline/schemas
       - pipeline/shards
-      - pipeline/sim
       - ${groundtruth.frames}
     params:
       - groundtruth
@@ -139,17 +141,17 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/calibration
-      - pipeline/evaluation
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
-      - pipeline/recorder
       - pipeline/recordings
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
       - pipeline/sim
+      - pipeline/simrig
       - ${score_groundtruth.groundtruth}
       - ${score_groundtruth.truth}
     params:
@@ -167,14 +169,14 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
+      - pipeline/splits.py
       - pipeline/stage.py
-      - pipeline/workers.py
+      - pipeline/clouds
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
       - pipeline/shards
-      - pipeline/sim
-      - pipeline/schemas
       - ${shard_real.frames}
       - ${shard_real.groundtruth}
     params:
@@ -192,12 +194,13 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/workers.py
       - pipeline/geometry
-      - pipeline/models
-      - pipeline/schemas
+      - pipeline/networks
       - pipeline/shards
+      - pipeline/training
       - ${train.data}
     params:
       - train
@@ -214,12 +217,13 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/workers.py
       - pipeline/geometry
-      - pipeline/models
-      - pipeline/schemas
+      - pipeline/networks
       - pipeline/shards
+      - pipeline/training
       - ${finetune.init}
       - ${finetune.data}
     params:
@@ -237,15 +241,17 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/clouds
       - pipeline/evaluation
       - pipeline/fitting
       - pipeline/geometry
-      - pipeline/models
+      - pipeline/networks
       - pipeline/oksm
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
-      - pipeline/sim
+      - pipeline/training
       - ${train.output}/pokenet
       - ${train.output}/gru
       - ${train.output}/screwnet
@@ -270,16 +276,18 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/workers.py
-      - pipeline/evaluation
+      - pipeline/clouds
       - pipeline/geometry
-      - pipeline/models
+      - pipeline/networks
       - pipeline/oksm
       - pipeline/planning
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
       - pipeline/sim
+      - pipeline/training
       - ${plan.model}
       - ${plan.data}
       - ${realdata}/${plan.robot.urdf}
@@ -303,7 +311,7 @@ stages:
       - pipeline/kernels.py
       - pipeline/params.py
       - pipeline/stage.py
-      - pipeline/models
+      - pipeline/evaluation
       - ${readme.evaluate}
       - ${readme.plan}
       - ${readme.source_picture}

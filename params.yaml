@@ -125,12 +125,12 @@ train:
                                #   the per-point MLP is most of a training step (reports/experiments.md)
   points: 128                  # points per frame the model sees, a random subset of the shards' 1024: half the
                                #   step time of 256, and more steps beat more points in the same minutes
-  motion_cues:                 # per model, the motion channels each point carries (networks.with_motion):
+  motion_cues:                 # per model, the motion channels each point carries (architectures.with_motion):
     pokenet: [first]           #   first: offset from the nearest point of frame 0; before: from that of the frame before
     gru: [first]               # the ablation keeps Pokenet's inputs
     screwnet: [first]          # with both cues ScrewNet* takes drawers' slides for vertical axes
   direction_shrink: 0.3        # Pokenet and the GRU: direction components under about this share of the length
-                               #   pulled smoothly to zero (networks.shrink_small_components), so that axes along the
+                               #   pulled smoothly to zero (architectures.shrink_small_components), so that axes along the
                                #   object frame come out exact; 0 turns it off (evaluate.unshrunk scores without it)
   dropout: 0.0                 # Pokenet's transformer and the GRU between its layers: the augmentation and the
                                #   weight average regularise; each model trains the network it keeps

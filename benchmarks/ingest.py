@@ -35,7 +35,7 @@ import pyarrow.parquet as pq
 
 from pipeline.geometry import make_transform
 from pipeline.recordings.frames import FRAME_COMPRESSION, FRAME_COMPRESSION_LEVEL, FRAME_ROW_GROUP_ROWS
-from pipeline.recordings.sessions import find_sessions
+from pipeline.recordings.session_folders import find_sessions
 from pipeline.recordings.writers import FORMATS, SUFFIX, RecordingWriter
 from pipeline.shards.codecs import Compression, column_codecs, column_levels, describe, parse_compression
 

@@ -23,9 +23,9 @@ from pathlib import Path
 
 def child(shader: str, category: str, seed: int, fmt: str) -> dict[str, float]:
     """Run inside the pinned process: record one session, timing the whole and the pictures."""
-    from pipeline.recorder import scene as recorder_scene
-    from pipeline.recorder.record import RecorderConfig, record_session
-    from pipeline.recorder.rig import RigConfig
+    from pipeline.simrig import scene as recorder_scene
+    from pipeline.simrig.rig import RigConfig
+    from pipeline.simrig.session_recorder import RecorderConfig, record_session
 
     pictures = {"seconds": 0.0, "frames": 0}
     render = recorder_scene.RecorderScene.render

@@ -29,16 +29,16 @@ import numpy as np
 import torch
 
 from pipeline.kernels import pin_cpu_kernels
-from pipeline.models.augment import augment
-from pipeline.models.job import new_model
-from pipeline.models.losses import LossWeights, loss_terms, total_loss
-from pipeline.models.networks import build_model, with_motion
-from pipeline.models.predict import predict
-from pipeline.models.targets import BATCH_COLUMNS, Batch, make_batch, take_points
-from pipeline.models.train import TrainConfig, batches, iterate_batches
-from pipeline.models.train_params import TrainParams
+from pipeline.networks.architectures import build_model, with_motion
+from pipeline.networks.augment import augment
+from pipeline.networks.losses import LossWeights, loss_terms, total_loss
+from pipeline.networks.predict import predict
+from pipeline.networks.targets import BATCH_COLUMNS, Batch, make_batch, take_points
 from pipeline.params import load_params, read_block
 from pipeline.shards.torch_dataset import ShardStream
+from pipeline.training.jobs import new_model
+from pipeline.training.loop import TrainConfig, batches, iterate_batches
+from pipeline.training.train_params import TrainParams
 
 LOADER_GOAL, INFERENCE_GOAL_MS = 3.0, 20.0
 

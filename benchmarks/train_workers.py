@@ -21,10 +21,10 @@ from dataclasses import replace
 from pathlib import Path
 
 from pipeline.kernels import pin_cpu_kernels
-from pipeline.models.job import run_jobs, training_jobs
-from pipeline.models.train_params import TrainParams
 from pipeline.params import read_block
 from pipeline.shards.info import DatasetInfo
+from pipeline.training.jobs import run_jobs, training_jobs
+from pipeline.training.train_params import TrainParams
 
 
 def timed_jobs(params: TrainParams, frames: int, root: Path, workers: int, threads: int) -> float:

@@ -88,11 +88,11 @@ def _render(args: argparse.Namespace) -> int:
 
     from pipeline.oksm import oksm_from_dict, save_json
     from pipeline.sim import partnet
-    from pipeline.sim.errors import SimError
-    from pipeline.sim.pictures import plot_sample
     from pipeline.sim.procedural import CATEGORIES
     from pipeline.sim.render import make_renderer, resolve_backend
     from pipeline.sim.sample import SampleSettings, SampleTask, render_sample
+    from pipeline.sim.sample_pictures import plot_sample
+    from pipeline.sim.sim_error import SimError
 
     if args.object in CATEGORIES:
         task = SampleTask(f"{args.object}-{args.seed}", args.object, "procedural", args.seed, "train")
@@ -135,13 +135,13 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _predict(args: argparse.Namespace) -> int:
-    from pipeline.models.card import trained_points
-    from pipeline.models.predict import predict
-    from pipeline.models.recording import recording_input
-    from pipeline.models.report import plot_oksm
-    from pipeline.models.train import load_checkpoint
+    from pipeline.evaluation.results import plot_oksm
+    from pipeline.networks.predict import predict
     from pipeline.oksm import save_json
     from pipeline.recordings.formats import RecordingError
+    from pipeline.recordings.prediction_input import recording_input
+    from pipeline.training.loop import load_checkpoint
+    from pipeline.training.model_card import trained_points
 
     try:
         model, card = load_checkpoint(args.model)
@@ -187,9 +187,16 @@ def _predict(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from pipeline.evaluation import paired_summary, summarize, write_metrics
-    from pipeline.models.evaluate import REFERENCES, Evaluated, TestSet, by_sample, evaluate, load_predictor
-    from pipeline.models.report import paired_table, results_table
+    from pipeline.evaluation.results import paired_table, results_table
+    from pipeline.evaluation.test_sets import (
+        REFERENCES,
+        Evaluated,
+        TestSet,
+        by_sample,
+        evaluate,
+        load_predictor,
+    )
+    from pipeline.scoring import paired_summary, summarize, write_metrics
     from pipeline.shards import ShardError
     from pipeline.shards.info import DatasetInfo
 

@@ -6,7 +6,7 @@ and each test set (sim test, held-out categories, PartNet-Mobility, recordings),
 ``metrics/evaluate/<model>.json`` (per set: overall and per category, axis 1-3 direction and
 position errors with 95 % CIs, state errors, DoF / type / order accuracy; what ``dvc metrics
 diff`` compares), ``metrics/evaluate/paired_<featured>.json`` (the featured model against
-each other one, sample by sample: ``pipeline.evaluation.paired``), ``reports/results.md``
+each other one, sample by sample: ``pipeline.scoring.paired``), ``reports/results.md``
 (the paper's table shape, then the paired differences), and pictures under
 ``plots/evaluate`` (error distributions, a sample, the paired differences).
 """
@@ -20,11 +20,11 @@ from pathlib import Path
 
 from torch import nn
 
-from pipeline.evaluation import paired_errors, summarize, summarize_pairs, write_metrics
 from pipeline.evaluation.evaluate_params import EvaluateParams
+from pipeline.evaluation.results import paired_table, plot_errors, plot_paired, plot_prediction, results_table
+from pipeline.evaluation.test_sets import Evaluated, by_sample, default_test_sets, evaluate, load_predictor
 from pipeline.io import atomic_write_text
-from pipeline.models.evaluate import Evaluated, by_sample, default_test_sets, evaluate, load_predictor
-from pipeline.models.report import paired_table, plot_errors, plot_paired, plot_prediction, results_table
+from pipeline.scoring import paired_errors, summarize, summarize_pairs, write_metrics
 from pipeline.stage import open_stage
 
 log = logging.getLogger("evaluate")

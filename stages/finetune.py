@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pipeline.models.job import run
-from pipeline.models.train_params import FinetuneParams
 from pipeline.shards.info import DatasetInfo
 from pipeline.stage import open_stage
+from pipeline.training.jobs import run
+from pipeline.training.train_params import FinetuneParams
 
 
 def main() -> None:

@@ -9,10 +9,10 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from pipeline.evaluation import write_metrics
 from pipeline.fitting.fit_params import FitTracksParams
-from pipeline.fitting.report import confusion_text, fit_labelled, plot, summary
+from pipeline.fitting.track_report import confusion_text, fit_labelled, plot, summary
 from pipeline.fitting.tracks import labelled_tracks
+from pipeline.scoring import write_metrics
 from pipeline.stage import open_stage
 
 log = logging.getLogger("fit_tracks")

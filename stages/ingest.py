@@ -13,11 +13,11 @@ import logging
 import shutil
 from pathlib import Path
 
-from pipeline.evaluation import write_metrics
 from pipeline.recordings.formats import RecordingError
 from pipeline.recordings.frames import ingest_session
 from pipeline.recordings.ingest_params import IngestParams
-from pipeline.recordings.sessions import find_sessions
+from pipeline.recordings.session_folders import find_sessions
+from pipeline.scoring import write_metrics
 from pipeline.shards.provenance import Provenance
 from pipeline.stage import open_stage
 

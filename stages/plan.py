@@ -17,17 +17,17 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.evaluation import write_metrics
 from pipeline.io import atomic_write_text
-from pipeline.models.card import trained_points
-from pipeline.models.predict import predict
-from pipeline.models.train import load_checkpoint
-from pipeline.planning.pictures import save_sequence
+from pipeline.networks.predict import predict
+from pipeline.planning.execution_pictures import save_sequence
 from pipeline.planning.plan_params import PlanParams
 from pipeline.planning.trial import PLANS, TrialConfig, report, run_trials, summarise_sources
+from pipeline.scoring import write_metrics
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
 from pipeline.stage import open_stage
+from pipeline.training.loop import load_checkpoint
+from pipeline.training.model_card import trained_points
 
 log = logging.getLogger("plan")
 COLUMNS = [

@@ -12,9 +12,9 @@ import json
 import shutil
 from pathlib import Path
 
+from pipeline.evaluation.readme_params import ReadmeParams
+from pipeline.evaluation.readme_section import replace_section, results_section
 from pipeline.io import atomic_path, atomic_write_text
-from pipeline.models.readme import replace_section, results_section
-from pipeline.models.readme_params import ReadmeParams
 from pipeline.stage import open_stage
 
 

@@ -13,9 +13,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from pipeline.recorder.record import RecorderConfig
-from pipeline.recorder.record_params import RecordParams
-from pipeline.recorder.sessions import record_sessions, session_jobs
+from pipeline.simrig.record_params import RecordParams
+from pipeline.simrig.session_jobs import record_sessions, session_jobs
+from pipeline.simrig.session_recorder import RecorderConfig
 from pipeline.stage import open_stage
 
 log = logging.getLogger("record")

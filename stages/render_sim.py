@@ -11,14 +11,14 @@ import logging
 from pathlib import Path
 from typing import Any
 
-from pipeline.evaluation import write_metrics
+from pipeline.scoring import write_metrics
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.writer import DatasetWriter
 from pipeline.sim import partnet
 from pipeline.sim.dataset import render_dataset
 from pipeline.sim.object_split import stratification_faults
-from pipeline.sim.pictures import plot_sample
 from pipeline.sim.render_params import RenderSimParams
+from pipeline.sim.sample_pictures import plot_sample
 from pipeline.stage import open_stage
 
 log = logging.getLogger("render_sim")

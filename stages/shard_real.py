@@ -19,7 +19,7 @@ from pipeline.oksm import oksm_from_dict
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.writer import DatasetWriter
-from pipeline.sim.dataset import split_counts
+from pipeline.splits import split_counts
 from pipeline.stage import open_stage
 
 log = logging.getLogger("shard_real")

@@ -12,10 +12,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from pipeline.models.job import run_jobs, training_jobs
-from pipeline.models.train_params import MODELS, TrainParams
 from pipeline.shards.info import DatasetInfo
 from pipeline.stage import open_stage
+from pipeline.training.jobs import run_jobs, training_jobs
+from pipeline.training.train_params import MODELS, TrainParams
 
 
 def _arguments(parser: argparse.ArgumentParser) -> None:

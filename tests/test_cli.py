@@ -74,11 +74,11 @@ def test_predict_a_recording_and_refuse_a_broken_one(
 ) -> None:
     """``oksm predict`` on a recording the recorder made (no truth read): a valid OKSM JSON,
     a picture, and a cloud cut to the object; a truncated recording gets a clear error."""
-    from pipeline.models.networks import build_model
-    from pipeline.models.recording import recording_input
-    from pipeline.models.train import save_checkpoint
-    from pipeline.recorder.record import RecorderConfig, record_session
-    from pipeline.recorder.rig import RigConfig
+    from pipeline.networks.architectures import build_model
+    from pipeline.recordings.prediction_input import recording_input
+    from pipeline.simrig.rig import RigConfig
+    from pipeline.simrig.session_recorder import RecorderConfig, record_session
+    from pipeline.training.loop import save_checkpoint
     from tests.sim.conftest import require_sapien
 
     require_sapien()
@@ -106,9 +106,9 @@ def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
 ) -> None:
     """``oksm evaluate`` on a sequence dataset the writer made: the stage's metrics tree per
     model (overall and per category), the Markdown table, and clear refusals."""
-    from pipeline.models.networks import build_model
-    from pipeline.models.train import save_checkpoint
+    from pipeline.networks.architectures import build_model
     from pipeline.shards import DatasetWriter, Provenance
+    from pipeline.training.loop import save_checkpoint
     from tests.shards.helpers import DIMS, sample_rows
 
     data = tmp_path / "dev"

@@ -116,10 +116,10 @@ def test_every_imported_file_is_a_dep(stage: str) -> None:
 def test_a_planted_missing_dep_is_found() -> None:
     script, deps = STAGES["evaluate"]
     closure = import_closure(REPO / script)
-    assert Path("pipeline/evaluation/metrics.py") in closure
+    assert Path("pipeline/scoring/comparison.py") in closure
     assert Path("pipeline/__init__.py") in closure  # packages' __init__ run on every import
-    trimmed = [dep for dep in deps if dep != Path("pipeline/evaluation")]
-    assert Path("pipeline/evaluation/metrics.py") in uncovered(closure, trimmed)
+    trimmed = [dep for dep in deps if dep != Path("pipeline/scoring")]
+    assert Path("pipeline/scoring/comparison.py") in uncovered(closure, trimmed)
     assert not uncovered(closure, deps)
 
 

@@ -63,7 +63,7 @@ def test_the_pin_makes_torch_run_avx2_kernels() -> None:
 def test_importing_pipeline_sets_no_variable() -> None:
     environment = {k: v for k, v in os.environ.items() if k not in PINNED}
     code = (
-        "import os, pipeline, pipeline.stage, pipeline.models.job, pipeline.cli; "
+        "import os, pipeline, pipeline.stage, pipeline.training.jobs, pipeline.cli; "
         f"print(sorted(set({sorted(PINNED)!r}) & set(os.environ)))"
     )
     result = subprocess.run(

@@ -10,16 +10,16 @@ import pytest
 import yaml
 
 from pipeline.evaluation.evaluate_params import EvaluateParams
+from pipeline.evaluation.readme_params import ReadmeParams
 from pipeline.fitting.fit_params import FitTracksParams
 from pipeline.groundtruth.groundtruth_params import GroundtruthParams
 from pipeline.groundtruth.scoring_params import ScoreGroundtruthParams, ShardRealParams
-from pipeline.models.readme_params import ReadmeParams
-from pipeline.models.train_params import FinetuneParams, TrainParams
 from pipeline.params import default_of, realdata_root, validate_block
 from pipeline.planning.plan_params import PlanParams
-from pipeline.recorder.record_params import RecordParams
 from pipeline.recordings.ingest_params import IngestParams
 from pipeline.sim.render_params import RenderSimParams
+from pipeline.simrig.record_params import RecordParams
+from pipeline.training.train_params import FinetuneParams, TrainParams
 from tests.conftest import REALDATA, REPO
 
 DEFINITIONS: dict[str, type] = {

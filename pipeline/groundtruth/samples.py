@@ -12,23 +12,16 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import open3d as o3d
 from numpy.typing import NDArray
 
-from pipeline.geometry import gravity_rotation
+from pipeline.clouds.floor import floor_plane, gravity_pose
+from pipeline.clouds.pinhole import backproject
+from pipeline.clouds.sampling import farthest_point_sample
 from pipeline.geometry.front import sequence_front_yaw
 from pipeline.geometry.planes import dominant_plane
 from pipeline.oksm import OKSM, Joint, oksm_to_dict
-from pipeline.sim.sampling import farthest_point_sample
 
 Array = NDArray[np.float64]
-
-
-def backproject(depth: NDArray[np.float32], K: Array) -> Array:
-    """Camera-frame points (N, 3) of the valid pixels of a depth image (metres)."""
-    v, u = np.nonzero(depth > 0)
-    z = depth[v, u].astype(np.float64)
-    return np.stack([(u - K[0, 2]) * z / K[0, 0], (v - K[1, 2]) * z / K[1, 1], z], axis=1)
 
 
 def object_cloud(points: Array, low: Array, high: Array, floor_threshold: float = 0.012) -> Array:
@@ -48,25 +41,6 @@ def object_cloud(points: Array, low: Array, high: Array, floor_threshold: float 
     if rest.any() and inside[inliers, 1].mean() > np.median(inside[rest, 1]):
         return inside[rest]
     return inside
-
-
-def floor_plane(cloud: Array, threshold: float = 0.012) -> Array | None:
-    """The floor: the dominant plane (RANSAC on a 1 cm voxel grid) when it holds a fifth of the
-    points and faces camera y (cameras look at objects with little roll); (a, b, c, d) with
-    the normal pointing up (towards -y), or None."""
-    sparse = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cloud)).voxel_down_sample(0.01)
-    plane, inliers = dominant_plane(np.asarray(sparse.points), threshold, 300)
-    if inliers.sum() < 0.2 * len(sparse.points) or abs(plane[1]) < 0.5:
-        return None
-    return -plane if plane[1] > 0 else plane
-
-
-def gravity_pose(up: Array) -> Array:
-    """A world_from_camera rotation (4x4, no translation) whose world z is ``up`` (camera
-    frame), world x the camera's x made horizontal."""
-    pose = np.eye(4)
-    pose[:3, :3] = gravity_rotation(up)
-    return pose
 
 
 def subsample_oksm(oksm: OKSM, frames: NDArray[np.int64]) -> OKSM:

@@ -8,11 +8,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from pipeline.evaluation.metrics import direction_error_deg, position_error_cm, state_error
 from pipeline.groundtruth.links import PartTrack
 from pipeline.groundtruth.triangulate import FrameMarkers
 from pipeline.oksm import OKSM, oksm_from_dict
-from pipeline.recorder.record import marker_corners_camera1
+from pipeline.scoring.comparison import direction_error_deg, position_error_cm, state_error
+from pipeline.simrig.session_recorder import marker_corners_camera1
 
 Array = NDArray[np.float64]
 

@@ -12,7 +12,7 @@ from pipeline.calibration.charuco import BoardSpec, stereo_extrinsics
 from pipeline.fitting import FitConfig
 from pipeline.groundtruth.fit import ground_truth_oksm
 from pipeline.groundtruth.links import track_parts
-from pipeline.groundtruth.pictures import plot_session
+from pipeline.groundtruth.session_pictures import plot_session
 from pipeline.groundtruth.triangulate import FrameMarkers, StereoCameras, triangulate_frame
 from pipeline.oksm import oksm_to_dict
 from pipeline.shards.reader import open_dataset

@@ -11,7 +11,7 @@ from typing import Any
 
 from pipeline.recordings.formats import Recording, RecordingError
 from pipeline.recordings.ingest import IngestConfig, ingest_recording
-from pipeline.recordings.sessions import Session
+from pipeline.recordings.session_folders import Session
 from pipeline.shards.codecs import Compression, column_codecs
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.schema import load_schema

@@ -25,8 +25,8 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from pipeline.shards.card import dataset_card
 from pipeline.shards.codecs import Compression, column_codecs, column_levels
+from pipeline.shards.dataset_card import dataset_card
 from pipeline.shards.info import CARD_PATH, SHARD_TEMPLATE, STATS_PATH, DatasetInfo, SplitInfo
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.schema import META_PROVENANCE, field_shape, load_schema

@@ -17,7 +17,7 @@ import trimesh
 import yourdfpy
 from numpy.typing import NDArray
 
-from pipeline.sim.errors import SimError
+from pipeline.sim.sim_error import SimError
 
 #: Opening range given to a ``continuous`` joint, which has no limits in its URDF.
 CONTINUOUS_RANGE = (-math.pi, math.pi)

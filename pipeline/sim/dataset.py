@@ -25,11 +25,10 @@ from pipeline.sim.object_split import hash_share, split_objects
 from pipeline.sim.procedural import CATEGORIES
 from pipeline.sim.render import Renderer, make_renderer, resolve_backend
 from pipeline.sim.sample import SampleSettings, SampleTask, Timings, render_sample
+from pipeline.splits import split_counts
 from pipeline.workers import spawn_map
 
 log = logging.getLogger(__name__)
-
-SPLITS = ("train", "val", "test")
 
 
 @dataclass(frozen=True)
@@ -76,16 +75,6 @@ class Outcome:
     row: dict[str, Any] | None
     error: str | None
     timings: Timings
-
-
-def split_counts(count: int, ratios: dict[str, float]) -> list[str]:
-    """``count`` split names in the given proportions (largest remainders get the leftovers)."""
-    total = sum(ratios.values())
-    exact = {name: count * ratios.get(name, 0.0) / total for name in SPLITS}
-    counts = {name: int(value) for name, value in exact.items()}
-    for name in sorted(SPLITS, key=lambda n: counts[n] - exact[n])[: count - sum(counts.values())]:
-        counts[name] += 1
-    return [name for name in SPLITS for _ in range(counts[name])]
 
 
 @dataclass(frozen=True)

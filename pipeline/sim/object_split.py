@@ -15,7 +15,7 @@ import hashlib
 from collections import Counter
 from collections.abc import Mapping
 
-SPLITS = ("train", "val", "test")
+from pipeline.splits import SPLITS
 
 
 def hash_share(object_id: str, salt: str = "") -> float:

@@ -22,9 +22,9 @@ from numpy.typing import NDArray
 
 from pipeline.geometry import invert, nearest_point_on_line, transform_points, unit
 from pipeline.sim.articulation import CONTINUOUS_RANGE, Articulation
-from pipeline.sim.errors import SimError
 from pipeline.sim.objects import Contact, Operation, SimObject
 from pipeline.sim.real_size import draw_scale, write_scaled_urdf
+from pipeline.sim.sim_error import SimError
 
 Array = NDArray[np.float64]
 

@@ -9,10 +9,11 @@ from typing import Annotated, Literal
 from pydantic import AfterValidator, ConfigDict, Field
 
 from pipeline.sim.camera import CameraConfig
-from pipeline.sim.dataset import SPLITS, SimDatasetConfig
+from pipeline.sim.dataset import SimDatasetConfig
 from pipeline.sim.procedural import CATEGORIES
 from pipeline.sim.sample import SampleSettings
 from pipeline.sim.sampling import NoiseConfig
+from pipeline.splits import SPLITS
 
 Count = Annotated[int, Field(ge=0)]
 Share = Annotated[float, Field(ge=0.0, le=1.0)]

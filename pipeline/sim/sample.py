@@ -10,16 +10,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.clouds.sampling import farthest_point_sample
 from pipeline.geometry.front import sequence_front_yaw
 from pipeline.oksm import oksm_to_dict
 from pipeline.sim import demonstration, partnet, procedural
 from pipeline.sim.camera import CameraConfig
-from pipeline.sim.errors import SimError
 from pipeline.sim.hand import contact_frame
 from pipeline.sim.labels import camera_oksm
 from pipeline.sim.objects import SimObject
 from pipeline.sim.render.base import RenderedFrame, Renderer
-from pipeline.sim.sampling import NoiseConfig, farthest_point_sample, object_points
+from pipeline.sim.sampling import NoiseConfig, object_points
+from pipeline.sim.sim_error import SimError
 
 #: Seed step between two draws of the same sample (``render_sample``): above any PartNet
 #: sample's own seed offset, so a redraw never takes another sample's seed.

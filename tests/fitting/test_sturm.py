@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from pipeline.fitting import FitConfig
-from pipeline.fitting.report import confusion_text, fit_labelled, summary
+from pipeline.fitting.track_report import confusion_text, fit_labelled, summary
 from pipeline.fitting.tracks import TrackFileError, labelled_tracks, read_track
 
 

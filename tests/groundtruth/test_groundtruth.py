@@ -14,12 +14,12 @@ import pytest
 from pipeline.groundtruth.score import corner_errors_mm, score_oksm
 from pipeline.groundtruth.session import session_ground_truth
 from pipeline.oksm import oksm_from_dict
-from pipeline.recorder.record import RecorderConfig, record_session
-from pipeline.recorder.rig import RigConfig
 from pipeline.recordings.frames import ingest_session
 from pipeline.recordings.ingest import IngestConfig
-from pipeline.recordings.sessions import open_session
+from pipeline.recordings.session_folders import open_session
 from pipeline.shards.provenance import Provenance
+from pipeline.simrig.rig import RigConfig
+from pipeline.simrig.session_recorder import RecorderConfig, record_session
 from tests.sim.conftest import require_sapien
 
 

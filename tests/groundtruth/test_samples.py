@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipeline.clouds.floor import floor_plane
 from pipeline.geometry import axis_angle_deg
-from pipeline.groundtruth.samples import floor_plane, object_cloud
+from pipeline.groundtruth.samples import object_cloud
 
 
 def _scene(seed: int = 0) -> np.ndarray:

@@ -16,7 +16,7 @@ import torch
 import yaml
 
 from pipeline.geometry.front import sequence_front_yaw
-from pipeline.models.targets import BATCH_COLUMNS, make_batch
+from pipeline.networks.targets import BATCH_COLUMNS, make_batch
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.torch_dataset import ShardStream

@@ -15,9 +15,9 @@ from scipy.spatial.transform import Rotation
 from pipeline.geometry import axis_angle_deg, invert
 from pipeline.oksm import oksm_from_dict
 from pipeline.sim import partnet
-from pipeline.sim.errors import SimError
 from pipeline.sim.render.base import Renderer
 from pipeline.sim.sample import SampleSettings, SampleTask, render_sample
+from pipeline.sim.sim_error import SimError
 from tests.conftest import require
 from tests.sim.conftest import PARTNET
 

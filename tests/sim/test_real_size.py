@@ -13,7 +13,6 @@ import pytest
 from pipeline.geometry import axis_angle_deg, nearest_point_on_line
 from pipeline.sim import partnet
 from pipeline.sim.camera import CameraConfig
-from pipeline.sim.errors import SimError
 from pipeline.sim.real_size import REAL_SIZE_M, draw_scale, real_size_range
 from pipeline.sim.render.base import Renderer
 from pipeline.sim.sample import (
@@ -24,6 +23,7 @@ from pipeline.sim.sample import (
     build_object,
     render_sample,
 )
+from pipeline.sim.sim_error import SimError
 from tests.conftest import REALDATA, require
 from tests.sim.conftest import PARTNET, require_sapien
 

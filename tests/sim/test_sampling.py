@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from pipeline.clouds.sampling import farthest_point_sample
 from pipeline.sim.render.base import BACKGROUND, HAND, RenderedFrame
-from pipeline.sim.sampling import NoiseConfig, farthest_point_sample, object_points
+from pipeline.sim.sampling import NoiseConfig, object_points
 
 
 def _frame(depth: float, size: int = 200) -> RenderedFrame:

@@ -8,10 +8,10 @@ import numpy as np
 
 from pipeline.io import atomic_write_text
 from pipeline.sim.articulation import Articulation
-from pipeline.sim.errors import SimError
 from pipeline.sim.objects import Operation, SimObject
 from pipeline.sim.procedural.builder import UrdfBuilder
 from pipeline.sim.procedural.categories import CATEGORIES
+from pipeline.sim.sim_error import SimError
 
 __all__ = ["CATEGORIES", "generate"]
 

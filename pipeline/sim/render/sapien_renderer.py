@@ -13,11 +13,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pipeline.sim.camera import CameraConfig
-from pipeline.sim.errors import SimError
 from pipeline.sim.hand import HAND_BOXES
 from pipeline.sim.objects import SimObject
 from pipeline.sim.render.base import BACKGROUND, HAND, RenderedFrame
 from pipeline.sim.render.sapien_camera import add_camera, points_picture, segmentation_picture
+from pipeline.sim.sim_error import SimError
 
 #: SAPIEN's camera axes (x forward, y left, z up) expressed in OpenCV camera axes.
 OPENCV_FROM_SAPIEN = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])

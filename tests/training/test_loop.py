@@ -1,0 +1,59 @@
+"""The training loop as a person watching it sees it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from pipeline.networks.architectures import build_model
+from pipeline.shards import DatasetWriter, Provenance
+from pipeline.training.loop import TrainConfig, train
+from tests.shards.helpers import DIMS, sample_rows
+
+
+def _tiny_dataset(root: Path) -> Path:
+    """A train split of 16 generated sequences under ``root``."""
+    provenance = Provenance(inputs={}, params={}, git_commit="test")
+    with DatasetWriter(root, "sequence", DIMS, provenance) as writer:
+        writer.write_rows("train", sample_rows(16, seed=1))
+    return root
+
+
+def _tiny_model() -> torch.nn.Module:
+    """A small Pokenet, its weights seeded by 0."""
+    torch.manual_seed(0)
+    return build_model("pokenet", 12, ("first",), encoder=(16, 16))
+
+
+def test_the_progress_bar_shows_the_loss_at_its_own_pace_not_on_every_step(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    config = TrainConfig(model="pokenet", epochs=15, batch_size=4, points=16)  # 60 steps
+    train(_tiny_model(), config, _tiny_dataset(tmp_path), None, label="tiny")
+    drawn = [line for line in capsys.readouterr().err.replace("\r", "\n").splitlines() if "tiny" in line]
+    assert drawn and "60/60" in drawn[-1] and "loss=" in drawn[-1]  # the final state, with the loss
+    assert len(drawn) < 15  # a refresh a step would draw 60 or more
+
+
+def test_an_average_of_the_weights_is_what_training_keeps(tmp_path: Path) -> None:
+    data = _tiny_dataset(tmp_path)
+
+    def trained(ema_decay: float) -> dict[str, torch.Tensor]:
+        # one epoch of four steps, so that the kept weights are the last ones whatever the losses
+        config = TrainConfig(model="pokenet", epochs=1, batch_size=4, points=16, ema_decay=ema_decay)
+        return {k: v.clone() for k, v in train(_tiny_model(), config, data, None)[0].state_dict().items()}
+
+    initial = _tiny_model().state_dict()
+    raw, slow, quick = trained(0.0), trained(0.999999), trained(0.5)
+
+    def moved(state: dict[str, torch.Tensor]) -> float:
+        return sum(float((state[k].float() - initial[k].float()).norm()) for k in initial)
+
+    # A decay near 1 keeps about the weights after the first step (the average's start), so
+    # they moved from the initial ones far less than the four steps of raw training did;
+    # a decay of 0.5 follows the raw weights, a step behind.
+    assert moved(slow) < 0.5 * moved(raw)
+    assert moved(slow) < moved(quick) < 1.5 * moved(raw)
+    assert any(not torch.equal(raw[k], quick[k]) for k in raw)
