@@ -15,11 +15,10 @@ from typing import Any
 import numpy as np
 
 from pipeline.groundtruth.links import PartTrack
-from pipeline.groundtruth.score import pose_errors, score_oksm
+from pipeline.groundtruth.score import marker_corners_camera1, pose_errors, score_oksm
 from pipeline.groundtruth.scoring_params import ScoreGroundtruthParams
 from pipeline.oksm import oksm_from_dict
 from pipeline.scoring import write_metrics
-from pipeline.simrig.session_recorder import marker_corners_camera1
 from pipeline.stage import open_stage
 
 log = logging.getLogger("score_groundtruth")

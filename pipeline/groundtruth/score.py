@@ -8,13 +8,22 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from pipeline.geometry import transform_points
 from pipeline.groundtruth.links import PartTrack
 from pipeline.groundtruth.triangulate import FrameMarkers
 from pipeline.oksm import OKSM, oksm_from_dict
 from pipeline.scoring.comparison import direction_error_deg, position_error_cm, state_error
-from pipeline.simrig.session_recorder import marker_corners_camera1
 
 Array = NDArray[np.float64]
+
+
+def marker_corners_camera1(truth: dict[str, Any], frame: int) -> dict[int, Array]:
+    """True corners (camera-1 frame) of every marker in frame ``frame`` of a truth file."""
+    poses = truth["frames"][frame]["link_poses"]
+    return {
+        int(i): transform_points(np.asarray(poses[m["link"]]), np.asarray(m["corners_link"]))
+        for i, m in truth["markers"].items()
+    }
 
 
 def corner_errors_mm(frames: list[FrameMarkers], truth: dict[str, Any]) -> Array:

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
 from pipeline.calibration.charuco import BoardSpec
-from pipeline.geometry import invert, make_transform, transform_points
+from pipeline.geometry import invert, make_transform
 from pipeline.io import atomic_write_text
 from pipeline.oksm import oksm_to_dict
 from pipeline.recordings.writers import SUFFIX, RecordingWriter
@@ -277,13 +277,4 @@ def _record_calibration(
     board.set_pose(sapien.Pose([0, 0, -100]))
 
 
-def marker_corners_camera1(truth: dict[str, Any], frame: int) -> dict[int, Array]:
-    """True corners (camera-1 frame) of every marker in frame ``frame`` of a truth file."""
-    poses = truth["frames"][frame]["link_poses"]
-    return {
-        int(i): transform_points(np.asarray(poses[m["link"]]), np.asarray(m["corners_link"]))
-        for i, m in truth["markers"].items()
-    }
-
-
-__all__ = ["TOPICS", "Marker", "RecorderConfig", "marker_corners_camera1", "plan_recording", "record_session"]
+__all__ = ["TOPICS", "Marker", "RecorderConfig", "plan_recording", "record_session"]
