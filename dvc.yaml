@@ -147,11 +147,8 @@ stages:
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
-      - pipeline/recordings
       - pipeline/scoring
       - pipeline/shards
-      - pipeline/sim
-      - pipeline/simrig
       - ${score_groundtruth.groundtruth}
       - ${score_groundtruth.truth}
     params:
