@@ -3,7 +3,9 @@
 Reads params ``ingest``; writes ``data/frames/<session>/{demo,calibration}``,
 ``data/frames/report.json`` (per session: frames, unpaired messages, MB/s, or why it was
 refused) and ``metrics/ingest.json`` (totals).
-A session that cannot be read is reported and skipped; with ``strict: true`` the stage fails.
+A session that cannot be read is reported and skipped; with ``strict: true``, or when every
+session is refused, the stage fails and leaves the previous ``data/frames`` as it was (the
+new one is built in a staging folder beside it and swapped in on success).
 """
 
 from __future__ import annotations
@@ -12,12 +14,16 @@ import json
 import logging
 import shutil
 from pathlib import Path
+from typing import Any
 
+from pipeline.io import staged_folder
 from pipeline.recordings.formats import RecordingError
 from pipeline.recordings.frames import ingest_session
+from pipeline.recordings.ingest import IngestConfig
 from pipeline.recordings.ingest_params import IngestParams
-from pipeline.recordings.session_folders import find_sessions
+from pipeline.recordings.session_folders import Session, find_sessions
 from pipeline.scoring import write_metrics
+from pipeline.shards.codecs import Compression
 from pipeline.shards.provenance import Provenance
 from pipeline.stage import open_stage
 
@@ -28,41 +34,49 @@ def main() -> None:
     stage = open_stage("ingest", __doc__)
     params, typed = stage.params, stage.typed(IngestParams)
     config, compression = typed.config(), typed.compression
-    sessions = find_sessions(list(typed.folders))
+    try:
+        sessions = find_sessions(list(typed.folders))
+    except RecordingError as error:
+        raise SystemExit(f"ingest: {error}") from None
     if not sessions:
         raise SystemExit(f"ingest: no session (a folder holding rig.json) under {', '.join(typed.folders)}")
-    output = Path(typed.output)
-    shutil.rmtree(output, ignore_errors=True)
-    output.mkdir(parents=True)
-    report: dict[str, object] = {}
-    failed = 0
-    for session in sessions:
-        provenance = Provenance.collect(params=params)
-        try:
-            result = ingest_session(session, config, output, provenance, compression)
-        except RecordingError as error:
-            log.error("refused %s: %s", session.name, error)
-            report[session.name] = {"error": str(error)}
-            failed += 1
-            continue
-        shutil.copy2(session.folder / "rig.json", output / session.name / "rig.json")
-        frames = {split: r["frames"] for split, r in result["recordings"].items()}
-        log.info("%s: %s frames, %.0f MB/s", session.name, frames, result["mb_per_s"])
-        report[session.name] = result
-    (output / "report.json").write_text(json.dumps(report, indent=2, default=str) + "\n")
-    done = [r for r in report.values() if isinstance(r, dict) and "error" not in r]
+    with staged_folder(typed.output) as output:
+        report = {
+            session.name: ingest_one(session, config, output, params, compression) for session in sessions
+        }
+        (output / "report.json").write_text(json.dumps(report, indent=2, default=str) + "\n")
+        refused = {name: r["error"] for name, r in report.items() if "error" in r}
+        if refused and (typed.strict or len(refused) == len(report)):
+            why = "strict: true" if typed.strict else "every session"
+            reasons = "; ".join(f"{name}: {error}" for name, error in refused.items())
+            raise SystemExit(
+                f"ingest: {len(refused)} session(s) refused ({why}); {typed.output} left as it was: {reasons}"
+            )
+    done = [r for r in report.values() if "error" not in r]
     write_metrics(
         {
             "sessions": len(report),
-            "refused": failed,
+            "refused": len(refused),
             "demo_frames": sum(r["recordings"]["demo"]["frames"] for r in done),
             "mb_per_s": sum(r["mb_per_s"] for r in done) / len(done) if done else 0.0,
         },
         typed.metrics,
     )
-    if failed and (typed.strict or failed == len(report)):
-        why = "strict: true" if typed.strict else "every session"
-        raise SystemExit(f"ingest: {failed} session(s) refused ({why}); see {output / 'report.json'}")
+
+
+def ingest_one(
+    session: Session, config: IngestConfig, output: Path, params: dict[str, Any], compression: Compression
+) -> dict[str, Any]:
+    """One session's frame tables and rig.json into ``output``: its report, or its refusal."""
+    try:
+        result = ingest_session(session, config, output, Provenance.collect(params=params), compression)
+    except RecordingError as error:
+        log.error("refused %s: %s", session.name, error)
+        return {"error": str(error)}
+    shutil.copy2(session.folder / "rig.json", output / session.name / "rig.json")
+    frames = {split: r["frames"] for split, r in result["recordings"].items()}
+    log.info("%s: %s frames, %.0f MB/s", session.name, frames, result["mb_per_s"])
+    return result
 
 
 if __name__ == "__main__":

@@ -8,11 +8,11 @@ only the scoring stage reads.
 from __future__ import annotations
 
 import logging
-import shutil
 from pathlib import Path
 
 from tqdm import tqdm
 
+from pipeline.io import staged_folder
 from pipeline.simrig.record_params import RecordParams
 from pipeline.simrig.session_jobs import record_sessions, session_jobs
 from pipeline.simrig.session_recorder import RecorderConfig
@@ -24,10 +24,12 @@ log = logging.getLogger("record")
 def main() -> None:
     params = open_stage("record", __doc__).typed(RecordParams)
     config = RecorderConfig(rig=params.rig(), calibration_views=params.calibration_views)
-    output, truth = Path(params.output), Path(params.truth)
-    for folder in (output, truth):
-        shutil.rmtree(folder, ignore_errors=True)
-        folder.mkdir(parents=True)
+    with staged_folder(params.output) as output, staged_folder(params.truth) as truth:
+        record(params, config, output, truth)
+
+
+def record(params: RecordParams, config: RecorderConfig, output: Path, truth: Path) -> None:
+    """Every session into ``output`` (logs and rig.json) and ``truth`` (the recorder's truth)."""
     jobs = session_jobs(
         params.categories,
         params.per_category,

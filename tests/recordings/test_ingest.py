@@ -171,6 +171,20 @@ def test_the_stage_refuses_bad_params_naming_the_key_and_keeps_its_output(
     assert (output / "kept.txt").read_text() == "from the last run"
 
 
+def test_a_session_folder_without_a_rig_description_is_named(tmp_path: Path) -> None:
+    (tmp_path / "raw" / "s1").mkdir(parents=True)
+    (tmp_path / "raw" / "s1" / "rig.json").write_text("{}")
+    params = tmp_path / "params.yaml"
+    params.write_text(
+        f"ingest:\n  folders: [{tmp_path / 'raw'}]\n"
+        f"  output: {tmp_path / 'f'}\n  metrics: {tmp_path / 'm.json'}\n"
+    )
+    result = _run_stage(params)
+    last = result.stderr.strip().splitlines()[-1]
+    assert result.returncode != 0 and "Traceback" not in result.stderr
+    assert str(tmp_path / "raw" / "s1" / "rig.json") in last and "dictionary" in last
+
+
 def test_the_stage_fails_when_it_finds_no_session(tmp_path: Path) -> None:
     (tmp_path / "raw").mkdir()
     params = tmp_path / "params.yaml"
@@ -189,3 +203,23 @@ def _run_stage(params: Path) -> subprocess.CompletedProcess[str]:
         text=True,
         cwd=Path(__file__).parents[2],
     )
+
+
+def test_a_stage_that_refuses_every_session_keeps_the_last_output(tmp_path: Path) -> None:
+    session = tmp_path / "raw" / "broken-session"
+    session.mkdir(parents=True)
+    (session / "rig.json").write_text('{"dictionary": "DICT_4X4_50", "markers": {}, "base": "base"}')
+    (session / "demo.mcap").write_bytes(b"\x89MCAP0\r\n" + bytes(64))  # a magic, then nothing readable
+    output = tmp_path / "frames"
+    output.mkdir()
+    (output / "kept.txt").write_text("from the last run")
+    params = tmp_path / "params.yaml"
+    params.write_text(
+        f"ingest:\n  folders: [{tmp_path / 'raw'}]\n  output: {output}\n  metrics: {tmp_path / 'm.json'}\n"
+    )
+    result = _run_stage(params)
+    last = result.stderr.strip().splitlines()[-1]
+    assert result.returncode != 0 and "every session" in last and "broken-session" in last
+    assert (output / "kept.txt").read_text() == "from the last run"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frames", "params.yaml", "raw"]  # no staging left
+    assert not (tmp_path / "m.json").exists()  # metrics are written last, on success
