@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Annotated
 
 import torch
+from pydantic import ConfigDict, Field
 
 from pipeline.networks.targets import Batch
 
@@ -21,16 +23,18 @@ MIRROR = torch.tensor([1.0, -1.0, 1.0])
 
 @dataclass(frozen=True)
 class AugmentConfig:
-    """How much each augmentation changes a batch."""
+    """How much each augmentation changes a batch (``train.augment``, ``finetune.augment``)."""
 
-    jitter: float = 0.005
+    __pydantic_config__ = ConfigDict(extra="forbid")
+
+    jitter: Annotated[float, Field(ge=0.0)] = 0.005
     """Gaussian noise on every point, in normalised units (object radius = 1)."""
-    dropout: float = 0.1
+    dropout: Annotated[float, Field(ge=0.0, le=1.0)] = 0.1
     """Largest share of points per frame replaced by copies of kept ones."""
-    rotate_deg: float = 5.0
+    rotate_deg: Annotated[float, Field(ge=0.0, le=180.0)] = 5.0
     """Largest turn about the vertical (the input frame's z), degrees: the input frame's x is
     the estimated front, so a few degrees cover the estimate's own error."""
-    mirror: float = 0.5
+    mirror: Annotated[float, Field(ge=0.0, le=1.0)] = 0.5
     """Probability that a sample is mirrored left to right (y to -y), revolute states negated."""
 
 

@@ -24,31 +24,37 @@ off-type configuration pulled to zero (no translation for a hinge, no turn for a
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import Annotated
 
 import torch
+from pydantic import ConfigDict, Field
 from torch.nn import functional
 
 from pipeline.networks.architectures import Prediction
 from pipeline.networks.targets import Batch
 
+Weight = Annotated[float, Field(ge=0.0)]
+
 
 @dataclass(frozen=True)
 class LossWeights:
-    """λ of each term."""
+    """λ of each term (``train.loss``, ``finetune.loss``: unknown terms and negative λ refused)."""
 
-    direction: float = 1.0
+    __pydantic_config__ = ConfigDict(extra="forbid")
+
+    direction: Weight = 1.0
     """Sign-invariant direction term."""
-    position: float = 1.0
+    position: Weight = 1.0
     """Point-to-line position term."""
-    order: float = 1.0
+    order: Weight = 1.0
     """Onset (manipulation order) term."""
-    dof: float = 1.0
+    dof: Weight = 1.0
     """Joint-count cross-entropy."""
-    state: float = 1.0
+    state: Weight = 1.0
     """Sign-aligned state term."""
-    unit: float = 1.0
+    unit: Weight = 1.0
     """Unit-norm term on the raw directions."""
-    type: float = 1.0
+    type: Weight = 1.0
     """Per-slot type cross-entropy."""
 
 

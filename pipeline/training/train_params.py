@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Annotated, Literal, get_args
 
 from pydantic import AfterValidator, ConfigDict, Field
@@ -41,42 +41,6 @@ def _models(cues: dict[str, tuple[str, ...]]) -> dict[str, tuple[str, ...]]:
 MotionCues = Annotated[dict[str, Cues], AfterValidator(_models)]
 
 
-@dataclass(frozen=True)
-class LossParams:
-    """λ of each loss term (``losses.LossWeights``)."""
-
-    __pydantic_config__ = ConfigDict(extra="forbid")
-    direction: Weight = 1.0
-    """Sign-invariant direction term."""
-    position: Weight = 1.0
-    """Point-to-line position term."""
-    order: Weight = 1.0
-    """Onset (manipulation order) term."""
-    dof: Weight = 1.0
-    """Joint-count cross-entropy."""
-    state: Weight = 1.0
-    """Sign-aligned state term."""
-    unit: Weight = 1.0
-    """Unit-norm term on the raw directions."""
-    type: Weight = 1.0
-    """Per-slot type cross-entropy."""
-
-
-@dataclass(frozen=True)
-class AugmentParams:
-    """Augmentations of the training batches (``augment.AugmentConfig``)."""
-
-    __pydantic_config__ = ConfigDict(extra="forbid")
-    jitter: Weight = 0.005
-    """Point noise, share of the object's radius."""
-    dropout: Share = 0.1
-    """Largest share of points per frame replaced by copies of others."""
-    rotate_deg: Annotated[float, Field(ge=0.0, le=180.0)] = 5.0
-    """Largest turn about the vertical, degrees (labels turned too)."""
-    mirror: Share = 0.5
-    """Probability of a left-right mirror image (labels mirrored)."""
-
-
 @dataclass(frozen=True, kw_only=True)
 class Recipe:
     """How a model is trained: what ``train`` and ``finetune`` share."""
@@ -108,9 +72,9 @@ class Recipe:
     """Decay of the weight average validated and kept; 0: the raw weights."""
     seed: int = 0
     """Weights, shuffle and augmentations."""
-    loss: LossParams = field(default_factory=LossParams)
+    loss: LossWeights = field(default_factory=LossWeights)
     """λ of each loss term."""
-    augment: AugmentParams = field(default_factory=AugmentParams)
+    augment: AugmentConfig = field(default_factory=AugmentConfig)
     """Augmentations of the training batches."""
 
     def train_config(self, model: str) -> TrainConfig:
@@ -125,8 +89,8 @@ class Recipe:
             warmup_share=self.warmup_share,
             clip_norm=self.clip_norm,
             seed=self.seed,
-            loss=LossWeights(**asdict(self.loss)),
-            augment=AugmentConfig(**asdict(self.augment)),
+            loss=self.loss,
+            augment=self.augment,
             cache_mb=self.cache_mb,
             ema_decay=self.ema_decay,
         )
