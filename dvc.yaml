@@ -9,15 +9,16 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
-      - pipeline/evaluation
       - pipeline/fitting
       - pipeline/geometry
       - pipeline/oksm
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
-      - ${fit_tracks.tracks_dir}
+      - ${realdata}/${fit_tracks.tracks_dir}
     params:
+      - realdata
       - fit_tracks
     metrics:
       - ${fit_tracks.metrics}:
@@ -35,16 +36,18 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
+      - pipeline/splits.py
       - pipeline/stage.py
       - pipeline/workers.py
-      - pipeline/evaluation
+      - pipeline/clouds
       - pipeline/geometry
       - pipeline/oksm
+      - pipeline/scoring
       - pipeline/shards
       - pipeline/sim
-      - pipeline/schemas
-      - ${render_sim.partnet_dirs[0]}
-      - ${render_sim.partnet_dirs[1]}
+      - ${realdata}/${render_sim.partnet_dirs[0]}
+      - ${realdata}/${render_sim.partnet_dirs[1]}
     params:
       - render_sim
     metrics:
@@ -63,16 +66,16 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/workers.py
       - pipeline/calibration
       - pipeline/geometry
       - pipeline/oksm
-      - pipeline/recorder
       - pipeline/recordings
-      - pipeline/schemas
       - pipeline/shards
       - pipeline/sim
+      - pipeline/simrig
     params:
       - record
     outs:
@@ -88,12 +91,12 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
-      - pipeline/evaluation
       - pipeline/geometry
       - pipeline/oksm
       - pipeline/recordings
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
       - ${ingest.folders[0]}
     params:
@@ -113,15 +116,15 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/calibration
+      - pipeline/clouds
       - pipeline/fitting
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
-      - pipeline/schemas
       - pipeline/shards
-      - pipeline/sim
       - ${groundtruth.frames}
     params:
       - groundtruth
@@ -138,17 +141,14 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/calibration
-      - pipeline/evaluation
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
-      - pipeline/recorder
-      - pipeline/recordings
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
-      - pipeline/sim
       - ${score_groundtruth.groundtruth}
       - ${score_groundtruth.truth}
     params:
@@ -166,14 +166,14 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
+      - pipeline/splits.py
       - pipeline/stage.py
-      - pipeline/workers.py
+      - pipeline/clouds
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
       - pipeline/shards
-      - pipeline/sim
-      - pipeline/schemas
       - ${shard_real.frames}
       - ${shard_real.groundtruth}
     params:
@@ -191,16 +191,16 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/workers.py
       - pipeline/geometry
-      - pipeline/models
-      - pipeline/schemas
+      - pipeline/networks
       - pipeline/shards
+      - pipeline/training
       - ${train.data}
     params:
       - train
-      - render_sim.frames
     outs:
       - ${train.output}
       - ${train.live}:
@@ -214,17 +214,17 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/workers.py
       - pipeline/geometry
-      - pipeline/models
-      - pipeline/schemas
+      - pipeline/networks
       - pipeline/shards
+      - pipeline/training
       - ${finetune.init}
       - ${finetune.data}
     params:
       - finetune
-      - render_sim.frames
     outs:
       - ${finetune.output}
       - ${finetune.live}:
@@ -238,15 +238,17 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/clouds
       - pipeline/evaluation
       - pipeline/fitting
       - pipeline/geometry
-      - pipeline/models
+      - pipeline/networks
       - pipeline/oksm
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
-      - pipeline/sim
+      - pipeline/training
       - ${train.output}/pokenet
       - ${train.output}/gru
       - ${train.output}/screwnet
@@ -271,19 +273,23 @@ stages:
       - pipeline/io.py
       - pipeline/kernels.py
       - pipeline/params.py
+      - pipeline/schemas
       - pipeline/stage.py
       - pipeline/workers.py
-      - pipeline/evaluation
+      - pipeline/clouds
       - pipeline/geometry
-      - pipeline/models
+      - pipeline/networks
       - pipeline/oksm
       - pipeline/planning
-      - pipeline/schemas
+      - pipeline/scoring
       - pipeline/shards
       - pipeline/sim
+      - pipeline/training
       - ${plan.model}
       - ${plan.data}
+      - ${realdata}/${plan.robot.urdf}
     params:
+      - realdata
       - plan
     outs:
       - ${plan.pictures}
@@ -302,7 +308,7 @@ stages:
       - pipeline/kernels.py
       - pipeline/params.py
       - pipeline/stage.py
-      - pipeline/models
+      - pipeline/evaluation
       - ${readme.evaluate}
       - ${readme.plan}
       - ${readme.source_picture}

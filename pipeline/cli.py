@@ -11,12 +11,10 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.evaluation.evaluate_params import EvaluateParams
+from pipeline.fitting.fit_params import FitTracksParams
 from pipeline.kernels import pin_cpu_kernels
-
-#: Point subsets of each frame a model sees in ``predict`` and ``evaluate``, its predictions
-#: combined (``pipeline.models.predict.combine_draws``): the evaluate stage's default
-#: (``evaluate.draws``, each subset also seen mirrored), so that both score alike.
-DRAWS = 2
+from pipeline.params import default_of
 
 
 def _fit(args: argparse.Namespace) -> int:
@@ -90,11 +88,11 @@ def _render(args: argparse.Namespace) -> int:
 
     from pipeline.oksm import oksm_from_dict, save_json
     from pipeline.sim import partnet
-    from pipeline.sim.errors import SimError
-    from pipeline.sim.pictures import plot_sample
     from pipeline.sim.procedural import CATEGORIES
     from pipeline.sim.render import make_renderer, resolve_backend
     from pipeline.sim.sample import SampleSettings, SampleTask, render_sample
+    from pipeline.sim.sample_pictures import plot_sample
+    from pipeline.sim.sim_error import SimError
 
     if args.object in CATEGORIES:
         task = SampleTask(f"{args.object}-{args.seed}", args.object, "procedural", args.seed, "train")
@@ -137,13 +135,13 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _predict(args: argparse.Namespace) -> int:
-    from pipeline.models.card import trained_points
-    from pipeline.models.predict import predict
-    from pipeline.models.recording import recording_input
-    from pipeline.models.report import plot_oksm
-    from pipeline.models.train import load_checkpoint
+    from pipeline.evaluation.results import plot_oksm
+    from pipeline.networks.predict import predict
     from pipeline.oksm import save_json
     from pipeline.recordings.formats import RecordingError
+    from pipeline.recordings.prediction_input import recording_input
+    from pipeline.training.loop import load_checkpoint
+    from pipeline.training.model_card import trained_points
 
     try:
         model, card = load_checkpoint(args.model)
@@ -189,9 +187,16 @@ def _predict(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from pipeline.evaluation import paired_summary, summarize, write_metrics
-    from pipeline.models.evaluate import REFERENCES, Evaluated, TestSet, by_sample, evaluate, load_predictor
-    from pipeline.models.report import paired_table, results_table
+    from pipeline.evaluation.results import paired_table, results_table
+    from pipeline.evaluation.test_sets import (
+        REFERENCES,
+        Evaluated,
+        TestSet,
+        by_sample,
+        evaluate,
+        load_predictor,
+    )
+    from pipeline.scoring import paired_summary, summarize, write_metrics
     from pipeline.shards import ShardError
     from pipeline.shards.info import DatasetInfo
 
@@ -247,11 +252,12 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 def _add_draw_options(parser: argparse.ArgumentParser) -> None:
     """How a model sees each sample: point subsets, and each also mirrored (``predict``)."""
-    parser.add_argument("--draws", type=int, default=DRAWS, help="point subsets a frame, combined")
+    draws = default_of(EvaluateParams, "draws")
+    parser.add_argument("--draws", type=int, default=draws, help="point subsets a frame, combined")
     parser.add_argument(
         "--mirror",
         action=argparse.BooleanOptionalAction,
-        default=True,
+        default=default_of(EvaluateParams, "mirror"),
         help="also see each subset mirrored left to right, the predictions combined",
     )
 
@@ -263,8 +269,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     fit = commands.add_parser("fit", help="classify and fit joint tracks (x y z [qx qy qz qw] per line)")
     fit.add_argument("tracks", nargs="+", type=Path)
-    fit.add_argument("--sigma-position", type=float, default=0.005, help="noise floor, m")
-    fit.add_argument("--min-sweep", type=float, default=20.0, help="point tracks: least hinge sweep, deg")
+    sigma, sweep = (
+        default_of(FitTracksParams, "sigma_position"),
+        default_of(FitTracksParams, "min_revolute_sweep_deg"),
+    )
+    fit.add_argument("--sigma-position", type=float, default=sigma, help="noise floor, m")
+    fit.add_argument("--min-sweep", type=float, default=sweep, help="point tracks: least hinge sweep, deg")
     fit.set_defaults(run=_fit)
     validate = commands.add_parser("validate", help="check OKSM JSON files")
     validate.add_argument("files", nargs="+", type=Path)
