@@ -86,7 +86,8 @@ record:
 
 ingest:
   folders: [data/raw/sim]      # session folders (with rig.json) are found under these
-  cameras: null                # null: found by message type; else [{image, depth, info}, {...}], camera 1 first
+  camera_order: null           # the two found cameras by root (as `oksm inspect` lists them), camera 1 first; null: by root
+  cameras: null                # null: found by structure; else [{image, depth, info}, {...}], camera 1 first
   pair_tolerance_ms: 10.0      # largest stamp gap between the cameras' frames of a pair
   strict: false                # true: a refused session fails the stage
   compression: {default: lz4, rgb: none}  # Parquet codecs of the frame tables: one (lz4, zstd, snappy, none)

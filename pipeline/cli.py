@@ -134,11 +134,40 @@ def _render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _inspect(args: argparse.Namespace) -> int:
+    from pipeline.recordings.discovery import describe, match_cameras, order_cameras, probe_topics
+    from pipeline.recordings.formats import Recording, RecordingError
+
+    try:
+        with Recording(args.recording) as recording:
+            inventory = recording.inventory()
+            found = match_cameras(probe_topics(recording))
+            cameras = order_cameras(found, tuple(args.cameras or ()), str(args.recording))
+    except RecordingError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    spans = [end - start for start, end in inventory.spans.values() if end > start]
+    seconds = max(spans, default=0) / 1e9
+    print(f"{args.recording}: {inventory.kind}, {seconds:.1f} s, {len(inventory.topics)} topics")
+    width = max((len(t) for t in inventory.topics), default=5)
+    print(f"  {'topic':<{width}}  {'type':<34} {'count':>6} {'Hz':>7}")
+    for topic, (kind, count) in inventory.topics.items():
+        start, end = inventory.spans.get(topic, (0, 0))
+        rate = f"{(count - 1) / ((end - start) / 1e9):7.2f}" if count > 1 and end > start else "      -"
+        print(f"  {topic:<{width}}  {kind:<34} {count:>6} {rate}")
+    for topic, why in inventory.undecodable.items():
+        print(f"  {topic}: not decoded ({why})")
+    print(f"{len(cameras)} RGB-D camera(s) (colour | depth | info), camera 1 first:")
+    print(describe(cameras) or "  none")
+    return 0
+
+
 def _predict(args: argparse.Namespace) -> int:
     from pipeline.evaluation.results import plot_oksm
     from pipeline.networks.predict import predict
     from pipeline.oksm import save_json
     from pipeline.recordings.formats import RecordingError
+    from pipeline.recordings.ingest import IngestConfig
     from pipeline.recordings.prediction_input import recording_input
     from pipeline.training.loop import load_checkpoint
     from pipeline.training.model_card import trained_points
@@ -150,7 +179,9 @@ def _predict(args: argparse.Namespace) -> int:
         return 2
     points = args.points or trained_points(card)
     try:
-        sample = recording_input(args.recording, 12, 4 * points)
+        sample = recording_input(
+            args.recording, 12, 4 * points, config=IngestConfig(camera_order=args.cameras)
+        )
     except RecordingError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
@@ -262,6 +293,16 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_camera_option(parser: argparse.ArgumentParser) -> None:
+    """Which found cameras are camera 1 and camera 2 (``oksm inspect`` lists them)."""
+    parser.add_argument(
+        "--cameras",
+        nargs=2,
+        metavar=("FIRST", "SECOND"),
+        help="the two cameras by root or colour topic, camera 1 (the output frame) first; default: by root",
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``oksm`` console command."""
     pin_cpu_kernels()  # before torch's first operation: its commands predict as the stages do
@@ -295,6 +336,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     predict = commands.add_parser(
         "predict", help="predict the OKSM of a recording (ROS 1 / ROS 2 bag, MCAP) with a model"
     )
+    inspect = commands.add_parser(
+        "inspect", help="a recording's topics, types, counts and rates, and the RGB-D cameras found in it"
+    )
+    inspect.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
+    _add_camera_option(inspect)
+    inspect.set_defaults(run=_inspect)
     predict.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
     predict.add_argument("--model", type=Path, default=Path("models/real/pokenet/model.pt"))
     predict.add_argument("--out", type=Path, default=Path(), help="folder for the JSON and the PNG")
@@ -302,6 +349,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--points", type=int, help="points per frame the model sees (default: as many as it was trained on)"
     )
     predict.add_argument("--category", default="unknown", help="written into the OKSM (not used to predict)")
+    _add_camera_option(predict)
     _add_draw_options(predict)
     predict.set_defaults(run=_predict)
     score = commands.add_parser(

@@ -58,6 +58,8 @@ class Inventory:
     """Topic -> (message type, message count)."""
     undecodable: dict[str, str] = field(default_factory=dict)
     """Topic -> why its messages cannot be decoded (non-ROS encodings)."""
+    spans: dict[str, tuple[int, int]] = field(default_factory=dict)
+    """Topic -> log times of its first and last message (nanoseconds)."""
 
 
 def find_recordings(folder: str | Path) -> list[Path]:
@@ -213,9 +215,10 @@ class Recording:
         try:
             counts: Counter[str] = Counter()
             types = {}
-            for connection, _, _ in reader.messages():
+            for connection, timestamp, _ in reader.messages():
                 counts[connection.topic] += 1
                 types[connection.topic] = _ros2_name(connection.msgtype)
+                _extend(found.spans, connection.topic, int(timestamp))
             for connection in reader.connections:
                 types.setdefault(connection.topic, _ros2_name(connection.msgtype))
             found.topics = {topic: (types[topic], counts[topic]) for topic in sorted(types)}
@@ -230,8 +233,9 @@ class Recording:
         types: dict[str, str] = {}
         try:
             with self.path.open("rb") as stream:
-                for schema, channel, _ in NonSeekingReader(stream).iter_messages():
+                for schema, channel, message in NonSeekingReader(stream).iter_messages():
                     counts[channel.topic] += 1
+                    _extend(found.spans, channel.topic, int(message.log_time))
                     types[channel.topic] = _ros2_name(schema.name) if schema else ""
                     if channel.message_encoding not in ("cdr", "ros1"):
                         found.undecodable[channel.topic] = (
@@ -241,6 +245,11 @@ class Recording:
             raise RecordingError(self.path, _reason(error)) from error
         found.topics = {topic: (types[topic], counts[topic]) for topic in sorted(types)}
         return found
+
+
+def _extend(spans: dict[str, tuple[int, int]], topic: str, time_ns: int) -> None:
+    start, end = spans.get(topic, (time_ns, time_ns))
+    spans[topic] = (min(start, time_ns), max(end, time_ns))
 
 
 def _ros2_name(msgtype: str) -> str:

@@ -1,9 +1,8 @@
 """A recording to its frames: camera topics found, images decoded, the two cameras paired.
 
 Streams the recording once (memory bounded by the pairing window, whatever its length) and
-hands ``frame`` table rows to a callback. Camera topics are found by message type: Image
-topics are told apart as colour or depth by their encoding and grouped into cameras by their
-namespace (``/camera1/...``); params may name them instead.
+hands ``frame`` table rows to a callback. Camera topics are found by structure
+(``pipeline.recordings.discovery``); params may order or name them instead.
 """
 
 from __future__ import annotations
@@ -24,17 +23,14 @@ from pipeline.recordings.decode import (
     camera_model,
     colour_image,
     depth_millimetres,
-    is_depth,
     stamp_ns,
 )
 from pipeline.recordings.decode import transforms as tf_transforms
+from pipeline.recordings.discovery import IMAGE, describe, match_cameras, order_cameras, probe_topics
 from pipeline.recordings.formats import Recording, RecordingError
 from pipeline.recordings.pairing import NearestPairer
 
 log = logging.getLogger(__name__)
-
-IMAGE = "sensor_msgs/msg/Image"
-CAMERA_INFO = "sensor_msgs/msg/CameraInfo"
 
 
 @dataclass(frozen=True)
@@ -56,7 +52,9 @@ class IngestConfig:
     """How a recording is read."""
 
     cameras: tuple[CameraTopics, CameraTopics] | None = None
-    """Topics of camera 1 and camera 2; None: found by message type."""
+    """Topics of camera 1 and camera 2; None: found by structure (``discovery``)."""
+    camera_order: tuple[str, ...] | None = None
+    """The found cameras' roots (or colour topics) in order, camera 1 first; None: by root."""
     pair_tolerance_ms: float = 10.0
     """Largest stamp difference between the two cameras' frames of a pair."""
     tf_topic: str = "/tf_static"
@@ -77,37 +75,23 @@ class IngestReport:
     error: str | None = None
 
 
-def _namespace(topic: str) -> str:
-    parts = [p for p in topic.split("/") if p]
-    return parts[0] if len(parts) > 1 else ""
-
-
-def find_cameras(recording: Recording) -> tuple[CameraTopics, CameraTopics]:
-    """The two cameras' topics, by message type and namespace."""
-    topics = recording.topic_types()  # connection records: no extra pass over the images
-    images = [topic for topic, kind in topics.items() if kind == IMAGE]
-    infos = [topic for topic, kind in topics.items() if kind == CAMERA_INFO]
-    depth_topics, seen = set(), set()
-    for message in recording.messages(set(images)):  # one message of each Image topic tells its kind
-        if message.topic not in seen and is_depth(message.data):
-            depth_topics.add(message.topic)
-        seen.add(message.topic)
-        if seen >= set(images):
-            break
-    cameras = []
-    for namespace in sorted({_namespace(t) for t in images}):
-        colour = [t for t in images if _namespace(t) == namespace and t not in depth_topics]
-        depth = [t for t in images if _namespace(t) == namespace and t in depth_topics]
-        info = [t for t in infos if _namespace(t) == namespace]
-        if len(colour) == len(depth) == len(info) == 1:
-            cameras.append(CameraTopics(colour[0], depth[0], info[0]))
+def find_cameras(
+    recording: Recording, order: tuple[str, ...] | None = None
+) -> tuple[CameraTopics, CameraTopics]:
+    """The two cameras' topics, matched by structure (``discovery``), camera 1 first: in
+    ``order`` (roots or colour topics) when given, else in the order of their roots."""
+    cameras = order_cameras(match_cameras(probe_topics(recording)), order, str(recording.path))
     if len(cameras) != 2:
+        images = [t for t, kind in recording.topic_types().items() if kind == IMAGE]
+        found = describe(cameras) or "  none"
         raise RecordingError(
             recording.path,
-            f"found {len(cameras)} RGB-D camera(s) (one colour Image, one depth Image and one CameraInfo per "
-            f"namespace; Image topics {images}, CameraInfo topics {infos}); name the two cameras in params",
+            f"found {len(cameras)} RGB-D camera(s), not 2 (a colour Image with a depth Image and a "
+            f"CameraInfo of its own):\n{found}\nImage topics: {images}; name the two cameras "
+            "(ingest.camera_order or ingest.cameras; --cameras)",
         )
-    return cameras[0], cameras[1]
+    first, second = (CameraTopics(c.image, c.depth, c.info) for c in cameras)
+    return first, second
 
 
 def _extrinsics(
@@ -139,7 +123,7 @@ def ingest_recording(
     """Stream ``recording`` into ``frame`` rows; raises ``RecordingError`` when it cannot be read."""
     start = time.perf_counter()
     report = IngestReport(recording_id, recording.kind)
-    cameras = config.cameras or find_cameras(recording)
+    cameras = config.cameras or find_cameras(recording, config.camera_order)
     report.cameras = [vars(c) for c in cameras]
     topic_role = {}
     for number, topics in enumerate(cameras):

@@ -28,7 +28,9 @@ class IngestParams:
     metrics: str
     """Metrics file (sessions, refusals, frames, speed)."""
     cameras: tuple[CameraTopics, CameraTopics] | None = None
-    """Topics of camera 1 (the output frame) and camera 2; null: found by message type."""
+    """Topics of camera 1 (the output frame) and camera 2; null: found by structure."""
+    camera_order: tuple[str, str] | None = None
+    """The two found cameras by root or colour topic, camera 1 first; null: in order of root."""
     pair_tolerance_ms: Annotated[float, Field(gt=0.0)] = 10.0
     """Largest stamp gap between the two cameras' frames of a pair."""
     strict: bool = False
@@ -38,4 +40,6 @@ class IngestParams:
 
     def config(self) -> IngestConfig:
         """How each recording is read."""
-        return IngestConfig(cameras=self.cameras, pair_tolerance_ms=self.pair_tolerance_ms)
+        return IngestConfig(
+            cameras=self.cameras, camera_order=self.camera_order, pair_tolerance_ms=self.pair_tolerance_ms
+        )
