@@ -80,6 +80,18 @@ def _shards(args: argparse.Namespace) -> int:
             f"{split.bytes / 1e6:.1f} MB; per category {split.per_category}"
         )
     print(f"  every shard checked against schemas/{info.table}.v{info.schema_version}.json")
+    if args.verify:
+        from pipeline.shards.reader import verify_shard
+
+        damaged = 0
+        for path in dataset.files:
+            try:
+                verify_shard(path)
+            except ShardError as error:
+                print(f"error: {error}", file=sys.stderr)
+                damaged += 1
+        print(f"  every page of {len(dataset.files)} shard(s) read, checksums verified: {damaged} damaged")
+        return 1 if damaged else 0
     return 0
 
 
@@ -325,6 +337,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     schema.set_defaults(run=_schema)
     shards = commands.add_parser("shards", help="summarise and check a dataset folder")
     shards.add_argument("root", type=Path)
+    shards.add_argument("--verify", action="store_true", help="read every page, verifying its checksum")
     shards.set_defaults(run=_shards)
     render = commands.add_parser("render", help="render one simulated demonstration and draw it")
     render.add_argument("object", help="a procedural category, or a PartNet-Mobility folder")

@@ -33,6 +33,38 @@ class ShardError(ValueError):
     """A shard cannot be used: unreadable, wrong schema, missing column. Names file and field."""
 
 
+#: Errors pyarrow raises on a damaged file: a page checksum that does not match, a bad thrift
+#: header, a codec that cannot decompress.
+READ_ERRORS = (pa.ArrowInvalid, pa.ArrowIOError, OSError)
+
+
+def parquet_file(path: str | Path) -> pq.ParquetFile:
+    """A shard opened for reading with every page's checksum verified (ShardError naming it)."""
+    try:
+        return pq.ParquetFile(path, page_checksum_verification=True)
+    except READ_ERRORS as error:
+        raise ShardError(f"{path}: not a readable Parquet file (truncated or corrupt?): {error}") from None
+
+
+def read_group(
+    file: pq.ParquetFile, path: Path, index: int, columns: Sequence[str] | None = None
+) -> pa.Table:
+    """Row group ``index`` of an open shard; a damaged page is a ShardError naming the file."""
+    try:
+        return file.read_row_group(index, columns=list(columns) if columns else None)
+    except READ_ERRORS as error:
+        raise ShardError(
+            f"{path}: row group {index} is damaged (page checksum or decoding): {error}"
+        ) from None
+
+
+def verify_shard(path: str | Path) -> int:
+    """Read every page of a shard, checking each checksum; its rows (ShardError when damaged)."""
+    path = Path(path)
+    file = parquet_file(path)
+    return sum(read_group(file, path, i).num_rows for i in range(file.metadata.num_row_groups))
+
+
 def read_shard_schema(path: str | Path) -> pa.Schema:
     """The Arrow schema of a Parquet shard, or a ShardError when the file is not readable."""
     path = Path(path)
@@ -102,17 +134,33 @@ class ShardDataset:
 
     def to_pyarrow(self) -> ds.Dataset:
         """A ``pyarrow.dataset`` over the shards (filters, projections, scanners)."""
-        return ds.dataset([str(f) for f in self.files], schema=self.schema, format="parquet")
+        scan = ds.ParquetFragmentScanOptions(page_checksum_verification=True)
+        parquet = ds.ParquetFileFormat(default_fragment_scan_options=scan)
+        return ds.dataset([str(f) for f in self.files], schema=self.schema, format=parquet)
 
     def to_pandas(self, columns: Sequence[str] | None = None) -> pd.DataFrame:
         """All rows as a DataFrame (fixed-size arrays as flat NumPy arrays per cell)."""
-        return self.to_pyarrow().to_table(columns=list(columns) if columns else None).to_pandas()
+        try:
+            table = self.to_pyarrow().to_table(columns=list(columns) if columns else None)
+        except READ_ERRORS as error:
+            raise self._damaged(error) from None
+        return table.to_pandas()
+
+    def _damaged(self, error: Exception) -> ShardError:
+        """The shard a dataset-wide read failed on, found by verifying each (pyarrow's scanner
+        does not say which file)."""
+        for path in self.files:
+            try:
+                verify_shard(path)
+            except ShardError as found:
+                return found
+        return ShardError(f"{', '.join(map(str, self.files))}: {error}")
 
     def row_groups(self) -> list[tuple[Path, int, int]]:
         """Every (file, row group index, rows) in order: the units a streaming reader takes."""
         units = []
         for path in self.files:
-            metadata = pq.ParquetFile(path).metadata
+            metadata = parquet_file(path).metadata
             units += [(path, i, metadata.row_group(i).num_rows) for i in range(metadata.num_row_groups)]
         return units
 
@@ -123,7 +171,9 @@ class ShardDataset:
         """
         digest = hashlib.sha256()
         for path in self.files:
-            table = pq.read_table(path).replace_schema_metadata(None)
+            file = parquet_file(path)
+            groups = [read_group(file, path, i) for i in range(file.metadata.num_row_groups)]
+            table = pa.concat_tables(groups).replace_schema_metadata(None)
             sink = pa.BufferOutputStream()
             with pa.ipc.new_stream(sink, table.schema) as stream:
                 for batch in table.combine_chunks().to_batches():
@@ -137,7 +187,7 @@ class ShardDataset:
         """One dict per row group: fixed-size columns as (rows, *shape) NumPy views, others as lists."""
         names = list(columns) if columns else self.schema.names
         for path, index, _ in self.row_groups():
-            group = pq.ParquetFile(path).read_row_group(index, columns=names)
+            group = read_group(parquet_file(path), path, index, names)
             yield columns_to_numpy(group, self.schema)
 
 

@@ -20,7 +20,7 @@ import pyarrow.parquet as pq
 import torch
 from torch.utils.data import IterableDataset, get_worker_info
 
-from pipeline.shards.reader import ShardDataset, columns_to_numpy, open_dataset
+from pipeline.shards.reader import ShardDataset, columns_to_numpy, open_dataset, parquet_file, read_group
 
 Sample = dict[str, Any]
 
@@ -81,8 +81,8 @@ class ShardStream(IterableDataset[Sample]):
             return cached, True
         if path not in files:
             files.clear()  # keep one file open at a time
-            files[path] = pq.ParquetFile(path)
-        group = files[path].read_row_group(index, columns=self.columns)
+            files[path] = parquet_file(path)
+        group = read_group(files[path], path, index, self.columns)
         arrays = columns_to_numpy(group, self.dataset.schema)
         # Arrow's buffers are read-only; one copy per row group lets transforms work in place.
         tensors = {

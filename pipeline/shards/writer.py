@@ -135,6 +135,7 @@ class ShardWriter:
             compression=self.codecs,
             compression_level=self.levels,
             write_statistics=indexed or False,
+            write_page_checksum=True,  # a CRC per page, verified by every read (reader.parquet_file)
             # Dictionaries only where values repeat (strings); on arrays they cost time for nothing.
             use_dictionary=[f.name for f in self.schema if pa.types.is_string(f.type)] or False,
         )

@@ -244,3 +244,40 @@ def test_three_loaders_and_the_card(dataset_root: Path) -> None:
     assert "| points | float32[12, 64, 3] | m |" in card.replace("`", "")
     assert "| train | 90 |" in card and "| val | 6 |" in card
     assert "PartNet-Mobility" in card and "non-commercial" in card
+
+
+def _flip_in_page(path: Path, column: str = "points") -> None:
+    """Flip one byte in the middle of ``column``'s pages in the first row group."""
+    chunk = pq.ParquetFile(path).metadata.row_group(0)
+    names = [chunk.column(i).path_in_schema for i in range(chunk.num_columns)]
+    meta = chunk.column(next(i for i, name in enumerate(names) if name.startswith(column)))
+    offset = meta.data_page_offset + meta.total_compressed_size // 2
+    data = bytearray(path.read_bytes())
+    data[offset] ^= 0x10
+    path.write_bytes(bytes(data))
+
+
+def test_a_flipped_byte_in_a_data_page_is_caught_by_every_reader_naming_the_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pipeline.cli import main
+
+    root = _write(tmp_path / "ds")
+    assert main(["shards", str(root), "--verify"]) == 0
+    assert "0 damaged" in capsys.readouterr().out
+    shard = open_dataset(root, "train").files[0]
+    _flip_in_page(shard)
+    dataset = open_dataset(root, "train")  # the footer is intact: the dataset opens
+    readers = {
+        "to_pandas": lambda: dataset.to_pandas(),
+        "iter_arrays": lambda: list(dataset.iter_arrays()),
+        "content_hash": dataset.content_hash,
+        "torch": lambda: list(ShardStream(dataset, batch_size=8)),
+    }
+    for name, read in readers.items():
+        with pytest.raises((ShardError, OSError), match=str(shard.name)) as caught:
+            read()
+        assert "checksum" in str(caught.value).lower() or "corrupt" in str(caught.value).lower(), name
+    assert main(["shards", str(root), "--verify"]) == 1
+    captured = capsys.readouterr()
+    assert str(shard) in captured.err and "1 damaged" in captured.out
