@@ -186,9 +186,10 @@ class ShardDataset:
     ) -> Iterator[dict[str, np.ndarray | list[Any]]]:
         """One dict per row group: fixed-size columns as (rows, *shape) NumPy views, others as lists."""
         names = list(columns) if columns else self.schema.names
-        for path, index, _ in self.row_groups():
-            group = read_group(parquet_file(path), path, index, names)
-            yield columns_to_numpy(group, self.schema)
+        for path in self.files:
+            file = parquet_file(path)  # one footer read a shard, not one a row group
+            for index in range(file.metadata.num_row_groups):
+                yield columns_to_numpy(read_group(file, path, index, names), self.schema)
 
 
 def columns_to_numpy(table: pa.Table, schema: pa.Schema) -> dict[str, np.ndarray | list[Any]]:

@@ -223,3 +223,35 @@ def test_a_stage_that_refuses_every_session_keeps_the_last_output(tmp_path: Path
     assert (output / "kept.txt").read_text() == "from the last run"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frames", "params.yaml", "raw"]  # no staging left
     assert not (tmp_path / "m.json").exists()  # metrics are written last, on success
+
+
+def test_a_killed_ingest_stage_leaves_the_last_output_and_a_rerun_recovers(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    for name in ("s1", "s2", "s3"):
+        session = tmp_path / "raw" / name
+        session.mkdir(parents=True)
+        (session / "rig.json").write_text('{"dictionary": "DICT_4X4_50", "markers": {}, "base": "base"}')
+        _write(session / "demo.mcap", "mcap", 60, [0] * 60)
+    output = tmp_path / "frames"
+    output.mkdir()
+    (output / "kept.txt").write_text("from the last run")
+    params = tmp_path / "params.yaml"
+    params.write_text(
+        f"ingest:\n  folders: [{tmp_path / 'raw'}]\n  output: {output}\n  metrics: {tmp_path / 'm.json'}\n"
+    )
+    command = [sys.executable, "stages/ingest.py", "--params", str(params)]
+    stage = subprocess.Popen(command, cwd=Path(__file__).parents[2], stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob(".frames.staging-new-*/s1/demo")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    stage.send_signal(signal.SIGKILL)  # mid-way: session 1 written into staging, the others not
+    stage.wait()
+    assert stage.returncode == -signal.SIGKILL
+    assert [p.name for p in output.iterdir()] == ["kept.txt"] and not (tmp_path / "m.json").exists()
+    assert list(tmp_path.glob(".frames.staging-new-*"))  # what the killed run left
+    rerun = _run_stage(params)
+    assert rerun.returncode == 0, rerun.stderr
+    assert sorted(p.name for p in output.iterdir()) == ["report.json", "s1", "s2", "s3"]
+    assert not list(tmp_path.glob(".frames.staging-*"))  # cleaned
