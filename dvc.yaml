@@ -124,6 +124,7 @@ stages:
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
+      - pipeline/recordings
       - pipeline/shards
       - ${groundtruth.frames}
     params:

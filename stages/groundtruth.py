@@ -16,6 +16,7 @@ from pipeline.fitting import FitConfig
 from pipeline.groundtruth.groundtruth_params import GroundtruthParams
 from pipeline.groundtruth.session import session_ground_truth
 from pipeline.io import atomic_write_text, staged_folder
+from pipeline.recordings.formats import RecordingError
 from pipeline.stage import open_stage
 
 log = logging.getLogger("groundtruth")
@@ -34,7 +35,7 @@ def session(root: Path, config: FitConfig, output: Path, pictures: Path) -> None
     """One session's ground truth into ``output`` and its picture into ``pictures``."""
     try:
         result, _ = session_ground_truth(root, config, pictures / f"{root.name}.png")
-    except ValueError as error:
+    except (ValueError, RecordingError) as error:
         log.error("%s: no ground truth: %s", root.name, error)
         atomic_write_text(
             output / f"{root.name}.json", json.dumps({"session": root.name, "error": str(error)})

@@ -97,7 +97,10 @@ STAGES = _load()
 
 
 #: Data files the code reads at run time: a stage that imports the key reads the folder.
-READ_BY = {Path("pipeline/shards/schema.py"): Path("pipeline/schemas")}
+READ_BY = {
+    Path("pipeline/shards/schema.py"): Path("pipeline/schemas"),
+    Path("pipeline/recordings/rig_file.py"): Path("pipeline/schemas"),
+}
 
 
 def used_files(script: Path) -> set[Path]:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import cv2
@@ -169,6 +169,23 @@ def board_pose(
     return make_transform(cv2.Rodrigues(rvec)[0], tvec.reshape(3)), error
 
 
+def _shared_views(
+    pairs: list[tuple[NDArray[np.uint8], NDArray[np.uint8]]], spec: BoardSpec, min_corners: int
+) -> tuple[list[NDArray[np.float32]], list[NDArray[np.float32]], list[NDArray[np.float32]]]:
+    """Board points and both cameras' corners of every view both see at least ``min_corners`` of."""
+    board_points = np.asarray(spec.board().getChessboardCorners(), np.float64)
+    objects, first, second = [], [], []
+    for image1, image2 in pairs:
+        corners1, ids1 = detect_corners(image1, spec)
+        corners2, ids2 = detect_corners(image2, spec)
+        common, at1, at2 = np.intersect1d(ids1, ids2, return_indices=True)
+        if len(common) >= min_corners:
+            objects.append(board_points[common].astype(np.float32))
+            first.append(corners1[at1].astype(np.float32))
+            second.append(corners2[at2].astype(np.float32))
+    return objects, first, second
+
+
 def stereo_extrinsics(
     pairs: list[tuple[NDArray[np.uint8], NDArray[np.uint8]]],
     spec: BoardSpec,
@@ -182,21 +199,17 @@ def stereo_extrinsics(
     (px) and the number of views used.
     """
     (K1, d1), (K2, d2) = (tuple(np.array(a, np.float64) for a in camera) for camera in cameras)  # writable
-    board_points = np.asarray(spec.board().getChessboardCorners(), np.float64)
-    objects, first, second = [], [], []
-    size: tuple[int, int] | None = None
-    for image1, image2 in pairs:
-        size = (image1.shape[1], image1.shape[0])
-        corners1, ids1 = detect_corners(image1, spec)
-        corners2, ids2 = detect_corners(image2, spec)
-        common, at1, at2 = np.intersect1d(ids1, ids2, return_indices=True)
-        if len(common) < min_corners:
-            continue
-        objects.append(board_points[common].astype(np.float32))
-        first.append(corners1[at1].astype(np.float32))
-        second.append(corners2[at2].astype(np.float32))
-    if len(objects) < 2 or size is None:
-        raise ValueError(f"the board is seen by both cameras in only {len(objects)} view(s) (need 2)")
+    objects, first, second = _shared_views(pairs, spec, min_corners)
+    if len(objects) < 2 or not pairs:
+        message = f"the board is seen by both cameras in only {len(objects)} view(s) (need 2)"
+        turned = replace(spec, squares_x=spec.squares_y, squares_y=spec.squares_x)
+        if spec.squares_x != spec.squares_y and len(_shared_views(pairs, turned, min_corners)[0]) >= 2:
+            message += (
+                f"; with squares_x {turned.squares_x} and squares_y {turned.squares_y} it is seen: the board"
+                " looks transposed in rig.json (squares_x runs along the board's x as printed)"
+            )
+        raise ValueError(message)
+    size = (pairs[0][0].shape[1], pairs[0][0].shape[0])
     rms, _, _, _, _, R, T, _, _ = cv2.stereoCalibrate(
         objects, first, second, K1, d1, K2, d2, size, flags=cv2.CALIB_FIX_INTRINSIC
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +16,10 @@ from pipeline.groundtruth.links import track_parts
 from pipeline.groundtruth.session_pictures import plot_session
 from pipeline.groundtruth.triangulate import FrameMarkers, StereoCameras, triangulate_frame
 from pipeline.oksm import oksm_to_dict
+from pipeline.recordings.rig_file import read_rig
 from pipeline.shards.reader import open_dataset
+
+log = logging.getLogger(__name__)
 
 
 def _rows(root: Path, split: str, columns: list[str]) -> Any:
@@ -30,11 +34,15 @@ def session_ground_truth(
 ) -> tuple[dict[str, Any], list[FrameMarkers]]:
     """Ground truth of the session dataset ``root`` (``frame`` table + ``rig.json``); with
     ``picture``, also a PNG of it there."""
-    rig = json.loads((root / "rig.json").read_text())
+    rig = read_rig(root / "rig.json")
     first = next(_rows(root, "demo", ["intrinsics", "distortion", "camera2_from_camera1"]))
     (K1, K2), (d1, d2) = first["intrinsics"], first["distortion"]
     extrinsics = {"source": "tf_static", "camera2_from_camera1": first["camera2_from_camera1"].tolist()}
     splits = json.loads((root / "meta" / "info.json").read_text())["splits"]
+    if "calibration" in splits and "board" not in rig:
+        log.warning(
+            "%s: a calibration recording but no board in rig.json: extrinsics from /tf_static", root.name
+        )
     if "calibration" in splits and "board" in rig:
         pairs = [(row["rgb"][0], row["rgb"][1]) for row in _rows(root, "calibration", ["rgb"])]
         matrix, rms, views = stereo_extrinsics(pairs, BoardSpec(**rig["board"]), ((K1, d1), (K2, d2)))

@@ -8,12 +8,12 @@ and the calibration board (``board``), if a calibration recording is present.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from pipeline.recordings.formats import RecordingError, find_recordings
+from pipeline.recordings.rig_file import read_rig
 
 
 @dataclass(frozen=True)
@@ -49,14 +49,7 @@ def find_sessions(folders: list[str | Path]) -> list[Session]:
 
 def open_session(folder: Path) -> Session:
     """The session in ``folder``; a clear error if ``rig.json`` or the demonstration is missing."""
-    rig_file = folder / "rig.json"
-    try:
-        rig = json.loads(rig_file.read_text())
-    except (OSError, json.JSONDecodeError) as error:
-        raise RecordingError(rig_file, f"cannot read the rig description: {error}") from error
-    for key in ("dictionary", "markers", "base"):
-        if key not in rig:
-            raise RecordingError(rig_file, f"missing key {key!r}")
+    rig = read_rig(folder / "rig.json")
     recordings = [p for p in find_recordings(folder) if p.name != "rig.json"]
     demo = [p for p in recordings if p.name.startswith("demo")]
     calibration = [p for p in recordings if p.name.startswith("calibration")]

@@ -61,3 +61,23 @@ def test_charuco_calibration_refuses_too_few_views() -> None:
     images = [_rgb(f"img_0{i}.jpg") for i in range(2)] + [np.zeros((480, 640, 3), np.uint8)]
     with pytest.raises(ValueError, match="only 2 of 3 views"):
         calibrate(images, BoardSpec(5, 7, 0.04, 0.02, "DICT_6X6_250"))
+
+
+def test_a_transposed_board_is_recognised_and_said_so() -> None:
+    from pipeline.calibration.charuco import stereo_extrinsics
+
+    spec = BoardSpec()  # 5 x 7 as printed
+    grey = cv2.copyMakeBorder(spec.image(80), 60, 60, 60, 60, cv2.BORDER_CONSTANT, value=255)
+    view = cv2.cvtColor(grey, cv2.COLOR_GRAY2RGB)
+    K = np.array([[500.0, 0, grey.shape[1] / 2], [0, 500.0, grey.shape[0] / 2], [0, 0, 1]])
+    cameras = ((K, np.zeros(5)), (K, np.zeros(5)))
+    matrix, _, views = stereo_extrinsics([(view, view), (view, view)], spec, cameras)
+    assert views == 2 and np.allclose(matrix[:3, 3], 0, atol=1e-3)  # the same view: no baseline
+    written = BoardSpec(squares_x=7, squares_y=5)
+    with pytest.raises(
+        ValueError, match=r"in only 0 view.*squares_x 5 and squares_y 7 it is seen.*transposed"
+    ):
+        stereo_extrinsics([(view, view), (view, view)], written, cameras)
+    blank = np.full_like(view, 255)
+    with pytest.raises(ValueError, match=r"in only 0 view\(s\) \(need 2\)$"):  # no board at all: no such hint
+        stereo_extrinsics([(blank, blank), (blank, blank)], written, cameras)

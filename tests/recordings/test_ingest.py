@@ -18,6 +18,7 @@ from pipeline.recordings.writers import FORMATS, SUFFIX, RecordingWriter
 from tests.conftest import REALDATA, require
 
 K = np.array([[60.0, 0, 31.5], [0, 60.0, 23.5], [0, 0, 1]])
+RIG = '{"dictionary": "DICT_4X4_50", "markers": {"0": "base"}, "base": "base"}'
 
 
 def _write(path: Path, fmt: str, frames: int, jitter_ns: list[int], drop: set[int] = frozenset()) -> None:  # type: ignore[assignment]
@@ -208,7 +209,9 @@ def _run_stage(params: Path) -> subprocess.CompletedProcess[str]:
 def test_a_stage_that_refuses_every_session_keeps_the_last_output(tmp_path: Path) -> None:
     session = tmp_path / "raw" / "broken-session"
     session.mkdir(parents=True)
-    (session / "rig.json").write_text('{"dictionary": "DICT_4X4_50", "markers": {}, "base": "base"}')
+    (session / "rig.json").write_text(
+        '{"dictionary": "DICT_4X4_50", "markers": {"0": "base"}, "base": "base"}'
+    )
     (session / "demo.mcap").write_bytes(b"\x89MCAP0\r\n" + bytes(64))  # a magic, then nothing readable
     output = tmp_path / "frames"
     output.mkdir()
@@ -232,7 +235,9 @@ def test_a_killed_ingest_stage_leaves_the_last_output_and_a_rerun_recovers(tmp_p
     for name in ("s1", "s2", "s3"):
         session = tmp_path / "raw" / name
         session.mkdir(parents=True)
-        (session / "rig.json").write_text('{"dictionary": "DICT_4X4_50", "markers": {}, "base": "base"}')
+        (session / "rig.json").write_text(
+            '{"dictionary": "DICT_4X4_50", "markers": {"0": "base"}, "base": "base"}'
+        )
         _write(session / "demo.mcap", "mcap", 60, [0] * 60)
     output = tmp_path / "frames"
     output.mkdir()
