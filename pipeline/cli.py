@@ -174,6 +174,28 @@ def _inspect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _rig(args: argparse.Namespace) -> int:
+    from pipeline.groundtruth.rig_draft import draft_rig
+    from pipeline.recordings.formats import RecordingError
+
+    try:
+        draft = draft_rig(args.recording, tuple(args.cameras or ()), args.frames)
+    except RecordingError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    dictionary = draft.rig["dictionary"]
+    print(f"{args.recording}: dictionary {dictionary} (most markers found in {draft.frames} frames)")
+    for root, ids in draft.seen.items():
+        print(f"  {root}: ids {dict(sorted(ids.items()))} (id: frames seen)")
+    text = json.dumps(draft.rig, indent=2) + "\n"
+    if args.out:
+        args.out.write_text(text)
+        print(f"{args.out}: name each marker's part and the base (the part that does not move)")
+    else:
+        print(text, end="")
+    return 0
+
+
 def _predict(args: argparse.Namespace) -> int:
     from pipeline.evaluation.results import plot_oksm
     from pipeline.networks.predict import predict
@@ -355,6 +377,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     inspect.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
     _add_camera_option(inspect)
     inspect.set_defaults(run=_inspect)
+    rig = commands.add_parser(
+        "rig", help="a starting rig.json from a recording: dictionary and marker ids found"
+    )
+    rig.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
+    rig.add_argument("--out", type=Path, help="write the rig.json here (default: print it)")
+    rig.add_argument("--frames", type=int, default=20, help="colour images looked at per camera")
+    _add_camera_option(rig)
+    rig.set_defaults(run=_rig)
     predict.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
     predict.add_argument("--model", type=Path, default=Path("models/real/pokenet/model.pt"))
     predict.add_argument("--out", type=Path, default=Path(), help="folder for the JSON and the PNG")

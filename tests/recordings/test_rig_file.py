@@ -55,3 +55,46 @@ def test_a_missing_key_and_a_broken_file_name_the_file(tmp_path: Path) -> None:
     path.write_text("{not json")
     with pytest.raises(RecordingError, match="cannot read the rig description"):
         read_rig(path)
+
+
+def test_a_starting_rig_is_drafted_from_a_recording(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import cv2
+    import numpy as np
+
+    from pipeline.calibration.aruco import dictionary
+    from pipeline.cli import main
+    from pipeline.recordings.writers import RecordingWriter
+
+    def markers(ids: list[int]) -> np.ndarray:
+        image = np.full((240, 320), 255, np.uint8)
+        for k, marker in enumerate(ids):
+            image[40 : 40 + 60, 20 + 90 * k : 80 + 90 * k] = cv2.aruco.generateImageMarker(
+                dictionary("DICT_5X5_100"), marker, 60
+            )
+        return cv2.cvtColor(image, cv2.COLOR_GRAY2RGB)
+
+    K = np.array([[300.0, 0, 160], [0, 300.0, 120], [0, 0, 1]])
+    path = tmp_path / "demo.mcap"
+    with RecordingWriter(path, "mcap") as writer:
+        for i in range(6):
+            stamp = 1_000_000_000 + i * 66_666_667
+            for camera, ids in (("/cam_a", [3, 61]), ("/cam_b", [61, 7])):
+                writer.write(
+                    f"{camera}/color/camera_info",
+                    writer.camera_info(stamp, camera, 320, 240, K, np.zeros(5)),
+                    stamp,
+                )
+                writer.write(
+                    f"{camera}/color/image_raw", writer.image(stamp, camera, markers(ids), "rgb8"), stamp
+                )
+                depth = np.full((240, 320), 1000, np.uint16)
+                writer.write(f"{camera}/depth/image_raw", writer.image(stamp, camera, depth, "16UC1"), stamp)
+    out = tmp_path / "rig.json"
+    assert main(["rig", str(path), "--out", str(out)]) == 0
+    rig = read_rig(out)  # it passes the schema as it is
+    assert rig["dictionary"] == "DICT_5X5_100"  # ids up to 61: the 100 of the 5x5 family
+    assert rig["markers"] == {"3": "part_3", "7": "part_7", "61": "part_61"} and rig["base"] == "part_3"
+    shown = capsys.readouterr().out
+    assert "/cam_a: ids {3: 2, 61: 2}" in shown and "/cam_b: ids {7: 2, 61: 2}" in shown
