@@ -50,9 +50,24 @@ def find_sessions(folders: list[str | Path]) -> list[Session]:
 def open_session(folder: Path) -> Session:
     """The session in ``folder``; a clear error if ``rig.json`` or the demonstration is missing."""
     rig = read_rig(folder / "rig.json")
+    named = {role: _named(folder, rig, role) for role in ("demo", "calibration")}
     recordings = [p for p in find_recordings(folder) if p.name != "rig.json"]
-    demo = [p for p in recordings if p.name.startswith("demo")]
-    calibration = [p for p in recordings if p.name.startswith("calibration")]
-    if len(demo) != 1:
-        raise RecordingError(folder, f"expected one recording named demo*, found {[p.name for p in demo]}")
-    return Session(folder.name, folder, demo[0], calibration[0] if calibration else None, rig)
+    found = {role: [p for p in recordings if p.name.startswith(role)] for role in ("demo", "calibration")}
+    demo = named["demo"] or (found["demo"][0] if len(found["demo"]) == 1 else None)
+    if demo is None:
+        raise RecordingError(
+            folder,
+            f"expected one recording named demo*, found {[p.name for p in found['demo']]} (or rig.json demo)",
+        )
+    calibration = named["calibration"] or (found["calibration"][0] if found["calibration"] else None)
+    return Session(folder.name, folder, demo, calibration, rig)
+
+
+def _named(folder: Path, rig: dict[str, Any], role: str) -> Path | None:
+    """The recording ``rig.json`` names for ``role`` (relative to its folder; symlinks followed)."""
+    if role not in rig:
+        return None
+    path = (folder / Path(rig[role]).expanduser()).resolve()
+    if not path.exists():
+        raise RecordingError(folder / "rig.json", f"{role}: {rig[role]!r} not found ({path})")
+    return path

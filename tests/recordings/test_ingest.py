@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -260,3 +261,33 @@ def test_a_killed_ingest_stage_leaves_the_last_output_and_a_rerun_recovers(tmp_p
     assert rerun.returncode == 0, rerun.stderr
     assert sorted(p.name for p in output.iterdir()) == ["report.json", "s1", "s2", "s3"]
     assert not list(tmp_path.glob(".frames.staging-*"))  # cleaned
+
+
+def test_sessions_name_their_recordings_by_path_and_share_one_calibration(tmp_path: Path) -> None:
+    from pipeline.recordings.frames import ingest_session
+    from pipeline.recordings.session_folders import find_sessions
+    from pipeline.shards.provenance import Provenance
+
+    store = tmp_path / "logs"  # recordings as the rig wrote them, under their own names
+    store.mkdir()
+    _write(store / "take_07.mcap", "mcap", 6, [0] * 6)
+    _write(store / "board_morning.mcap", "mcap", 4, [0] * 4)
+    (tmp_path / "linked").symlink_to(store)  # reached through a symbolic link
+    for name, take in (("s1", "take_07.mcap"), ("s2", "take_07.mcap")):
+        folder = tmp_path / "sessions" / name
+        folder.mkdir(parents=True)
+        rig = json.loads(RIG) | {
+            "demo": f"../../linked/{take}",
+            "calibration": str(store / "board_morning.mcap"),
+        }
+        (folder / "rig.json").write_text(json.dumps(rig))
+    sessions = find_sessions([tmp_path / "sessions"])
+    assert [s.name for s in sessions] == ["s1", "s2"]
+    assert {s.calibration for s in sessions} == {(store / "board_morning.mcap").resolve()}
+    report = ingest_session(sessions[1], IngestConfig(), tmp_path / "frames", Provenance())
+    assert report["recordings"]["demo"]["frames"] == 6 and report["recordings"]["calibration"]["frames"] == 4
+    missing = tmp_path / "sessions" / "s3"
+    missing.mkdir()
+    (missing / "rig.json").write_text(json.dumps(json.loads(RIG) | {"demo": "nowhere.mcap"}))
+    with pytest.raises(RecordingError, match=r"s3/rig.json: demo: 'nowhere.mcap' not found"):
+        find_sessions([tmp_path / "sessions"])
