@@ -153,7 +153,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     procedural, real = planned["procedural"], planned["partnet"]
     assert procedural["true"]["objects"] == 2 and procedural["true"]["success"] >= 0.5
     assert set(procedural["predicted"]["success_by_category"]) == {"microwave", "furniture"}
-    assert real["true"]["objects"] == 2 and set(real["true"]["success_by_category"]) == {"box", "table"}
+    assert real["true"]["objects"] == 2 and set(real["true"]["success_by_category"]) == {"microwave", "table"}
     assert "success_ratio" in real
     assert (work / "plots" / "plan" / "microwave" / "strip.png").stat().st_size > 5_000
     # Publishing: push to a local remote, then dvc get and dvc import of the shards.
