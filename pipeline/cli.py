@@ -80,6 +80,18 @@ def _shards(args: argparse.Namespace) -> int:
             f"{split.bytes / 1e6:.1f} MB; per category {split.per_category}"
         )
     print(f"  every shard checked against schemas/{info.table}.v{info.schema_version}.json")
+    if args.verify:
+        from pipeline.shards.reader import verify_shard
+
+        damaged = 0
+        for path in dataset.files:
+            try:
+                verify_shard(path)
+            except ShardError as error:
+                print(f"error: {error}", file=sys.stderr)
+                damaged += 1
+        print(f"  every page of {len(dataset.files)} shard(s) read, checksums verified: {damaged} damaged")
+        return 1 if damaged else 0
     return 0
 
 
@@ -134,11 +146,62 @@ def _render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _inspect(args: argparse.Namespace) -> int:
+    from pipeline.recordings.discovery import describe, match_cameras, order_cameras, probe_topics
+    from pipeline.recordings.formats import Recording, RecordingError
+
+    try:
+        with Recording(args.recording) as recording:
+            inventory = recording.inventory()
+            found = match_cameras(probe_topics(recording))
+            cameras = order_cameras(found, tuple(args.cameras or ()), str(args.recording))
+    except RecordingError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    spans = [end - start for start, end in inventory.spans.values() if end > start]
+    seconds = max(spans, default=0) / 1e9
+    print(f"{args.recording}: {inventory.kind}, {seconds:.1f} s, {len(inventory.topics)} topics")
+    width = max((len(t) for t in inventory.topics), default=5)
+    print(f"  {'topic':<{width}}  {'type':<34} {'count':>6} {'Hz':>7}")
+    for topic, (kind, count) in inventory.topics.items():
+        start, end = inventory.spans.get(topic, (0, 0))
+        rate = f"{(count - 1) / ((end - start) / 1e9):7.2f}" if count > 1 and end > start else "      -"
+        print(f"  {topic:<{width}}  {kind:<34} {count:>6} {rate}")
+    for topic, why in inventory.undecodable.items():
+        print(f"  {topic}: not decoded ({why})")
+    print(f"{len(cameras)} RGB-D camera(s) (colour | depth | info), camera 1 first:")
+    print(describe(cameras) or "  none")
+    return 0
+
+
+def _rig(args: argparse.Namespace) -> int:
+    from pipeline.groundtruth.rig_draft import draft_rig
+    from pipeline.recordings.formats import RecordingError
+
+    try:
+        draft = draft_rig(args.recording, tuple(args.cameras or ()), args.frames)
+    except RecordingError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    dictionary = draft.rig["dictionary"]
+    print(f"{args.recording}: dictionary {dictionary} (most markers found in {draft.frames} frames)")
+    for root, ids in draft.seen.items():
+        print(f"  {root}: ids {dict(sorted(ids.items()))} (id: frames seen)")
+    text = json.dumps(draft.rig, indent=2) + "\n"
+    if args.out:
+        args.out.write_text(text)
+        print(f"{args.out}: name each marker's part and the base (the part that does not move)")
+    else:
+        print(text, end="")
+    return 0
+
+
 def _predict(args: argparse.Namespace) -> int:
     from pipeline.evaluation.results import plot_oksm
     from pipeline.networks.predict import predict
     from pipeline.oksm import save_json
     from pipeline.recordings.formats import RecordingError
+    from pipeline.recordings.ingest import IngestConfig
     from pipeline.recordings.prediction_input import recording_input
     from pipeline.training.loop import load_checkpoint
     from pipeline.training.model_card import trained_points
@@ -150,7 +213,9 @@ def _predict(args: argparse.Namespace) -> int:
         return 2
     points = args.points or trained_points(card)
     try:
-        sample = recording_input(args.recording, 12, 4 * points)
+        sample = recording_input(
+            args.recording, 12, 4 * points, config=IngestConfig(camera_order=args.cameras)
+        )
     except RecordingError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
@@ -262,6 +327,16 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_camera_option(parser: argparse.ArgumentParser) -> None:
+    """Which found cameras are camera 1 and camera 2 (``oksm inspect`` lists them)."""
+    parser.add_argument(
+        "--cameras",
+        nargs=2,
+        metavar=("FIRST", "SECOND"),
+        help="the two cameras by root or colour topic, camera 1 (the output frame) first; default: by root",
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``oksm`` console command."""
     pin_cpu_kernels()  # before torch's first operation: its commands predict as the stages do
@@ -284,6 +359,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     schema.set_defaults(run=_schema)
     shards = commands.add_parser("shards", help="summarise and check a dataset folder")
     shards.add_argument("root", type=Path)
+    shards.add_argument("--verify", action="store_true", help="read every page, verifying its checksum")
     shards.set_defaults(run=_shards)
     render = commands.add_parser("render", help="render one simulated demonstration and draw it")
     render.add_argument("object", help="a procedural category, or a PartNet-Mobility folder")
@@ -295,6 +371,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     predict = commands.add_parser(
         "predict", help="predict the OKSM of a recording (ROS 1 / ROS 2 bag, MCAP) with a model"
     )
+    inspect = commands.add_parser(
+        "inspect", help="a recording's topics, types, counts and rates, and the RGB-D cameras found in it"
+    )
+    inspect.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
+    _add_camera_option(inspect)
+    inspect.set_defaults(run=_inspect)
+    rig = commands.add_parser(
+        "rig", help="a starting rig.json from a recording: dictionary and marker ids found"
+    )
+    rig.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
+    rig.add_argument("--out", type=Path, help="write the rig.json here (default: print it)")
+    rig.add_argument("--frames", type=int, default=20, help="colour images looked at per camera")
+    _add_camera_option(rig)
+    rig.set_defaults(run=_rig)
     predict.add_argument("recording", type=Path, help="a .bag, a ROS 2 bag folder, or an .mcap file")
     predict.add_argument("--model", type=Path, default=Path("models/real/pokenet/model.pt"))
     predict.add_argument("--out", type=Path, default=Path(), help="folder for the JSON and the PNG")
@@ -302,6 +392,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--points", type=int, help="points per frame the model sees (default: as many as it was trained on)"
     )
     predict.add_argument("--category", default="unknown", help="written into the OKSM (not used to predict)")
+    _add_camera_option(predict)
     _add_draw_options(predict)
     predict.set_defaults(run=_predict)
     score = commands.add_parser(

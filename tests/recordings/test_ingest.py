@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -18,6 +19,7 @@ from pipeline.recordings.writers import FORMATS, SUFFIX, RecordingWriter
 from tests.conftest import REALDATA, require
 
 K = np.array([[60.0, 0, 31.5], [0, 60.0, 23.5], [0, 0, 1]])
+RIG = '{"dictionary": "DICT_4X4_50", "markers": {"0": "base"}, "base": "base"}'
 
 
 def _write(path: Path, fmt: str, frames: int, jitter_ns: list[int], drop: set[int] = frozenset()) -> None:  # type: ignore[assignment]
@@ -208,7 +210,9 @@ def _run_stage(params: Path) -> subprocess.CompletedProcess[str]:
 def test_a_stage_that_refuses_every_session_keeps_the_last_output(tmp_path: Path) -> None:
     session = tmp_path / "raw" / "broken-session"
     session.mkdir(parents=True)
-    (session / "rig.json").write_text('{"dictionary": "DICT_4X4_50", "markers": {}, "base": "base"}')
+    (session / "rig.json").write_text(
+        '{"dictionary": "DICT_4X4_50", "markers": {"0": "base"}, "base": "base"}'
+    )
     (session / "demo.mcap").write_bytes(b"\x89MCAP0\r\n" + bytes(64))  # a magic, then nothing readable
     output = tmp_path / "frames"
     output.mkdir()
@@ -223,3 +227,67 @@ def test_a_stage_that_refuses_every_session_keeps_the_last_output(tmp_path: Path
     assert (output / "kept.txt").read_text() == "from the last run"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["frames", "params.yaml", "raw"]  # no staging left
     assert not (tmp_path / "m.json").exists()  # metrics are written last, on success
+
+
+def test_a_killed_ingest_stage_leaves_the_last_output_and_a_rerun_recovers(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    for name in ("s1", "s2", "s3"):
+        session = tmp_path / "raw" / name
+        session.mkdir(parents=True)
+        (session / "rig.json").write_text(
+            '{"dictionary": "DICT_4X4_50", "markers": {"0": "base"}, "base": "base"}'
+        )
+        _write(session / "demo.mcap", "mcap", 60, [0] * 60)
+    output = tmp_path / "frames"
+    output.mkdir()
+    (output / "kept.txt").write_text("from the last run")
+    params = tmp_path / "params.yaml"
+    params.write_text(
+        f"ingest:\n  folders: [{tmp_path / 'raw'}]\n  output: {output}\n  metrics: {tmp_path / 'm.json'}\n"
+    )
+    command = [sys.executable, "stages/ingest.py", "--params", str(params)]
+    stage = subprocess.Popen(command, cwd=Path(__file__).parents[2], stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob(".frames.staging-new-*/s1/demo")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    stage.send_signal(signal.SIGKILL)  # mid-way: session 1 written into staging, the others not
+    stage.wait()
+    assert stage.returncode == -signal.SIGKILL
+    assert [p.name for p in output.iterdir()] == ["kept.txt"] and not (tmp_path / "m.json").exists()
+    assert list(tmp_path.glob(".frames.staging-new-*"))  # what the killed run left
+    rerun = _run_stage(params)
+    assert rerun.returncode == 0, rerun.stderr
+    assert sorted(p.name for p in output.iterdir()) == ["report.json", "s1", "s2", "s3"]
+    assert not list(tmp_path.glob(".frames.staging-*"))  # cleaned
+
+
+def test_sessions_name_their_recordings_by_path_and_share_one_calibration(tmp_path: Path) -> None:
+    from pipeline.recordings.frames import ingest_session
+    from pipeline.recordings.session_folders import find_sessions
+    from pipeline.shards.provenance import Provenance
+
+    store = tmp_path / "logs"  # recordings as the rig wrote them, under their own names
+    store.mkdir()
+    _write(store / "take_07.mcap", "mcap", 6, [0] * 6)
+    _write(store / "board_morning.mcap", "mcap", 4, [0] * 4)
+    (tmp_path / "linked").symlink_to(store)  # reached through a symbolic link
+    for name, take in (("s1", "take_07.mcap"), ("s2", "take_07.mcap")):
+        folder = tmp_path / "sessions" / name
+        folder.mkdir(parents=True)
+        rig = json.loads(RIG) | {
+            "demo": f"../../linked/{take}",
+            "calibration": str(store / "board_morning.mcap"),
+        }
+        (folder / "rig.json").write_text(json.dumps(rig))
+    sessions = find_sessions([tmp_path / "sessions"])
+    assert [s.name for s in sessions] == ["s1", "s2"]
+    assert {s.calibration for s in sessions} == {(store / "board_morning.mcap").resolve()}
+    report = ingest_session(sessions[1], IngestConfig(), tmp_path / "frames", Provenance())
+    assert report["recordings"]["demo"]["frames"] == 6 and report["recordings"]["calibration"]["frames"] == 4
+    missing = tmp_path / "sessions" / "s3"
+    missing.mkdir()
+    (missing / "rig.json").write_text(json.dumps(json.loads(RIG) | {"demo": "nowhere.mcap"}))
+    with pytest.raises(RecordingError, match=r"s3/rig.json: demo: 'nowhere.mcap' not found"):
+        find_sessions([tmp_path / "sessions"])
