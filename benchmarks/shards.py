@@ -1,9 +1,11 @@
 """Shard store against bare pyarrow on the same samples, same zstd level, same row groups.
 
-    python benchmarks/shards.py [--samples 1000] [--points 1024]
+    python benchmarks/shards.py [--samples 1000] [--points 1024] [--data data/shards/sim]
 
 Prints throughputs side by side and the ratios; goals: store write and read >= 0.8 of bare
 pyarrow, the PyTorch loader (ShardStream through a DataLoader) >= 0.7 of bare pyarrow read.
+The samples are synthetic (points on a millimetre grid) unless ``--data`` names a sequence
+dataset, whose first ``--samples`` training rows are used instead.
 """
 
 from __future__ import annotations
@@ -74,11 +76,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--samples", type=int, default=1000)
     parser.add_argument("--points", type=int, default=1024)
+    parser.add_argument("--data", type=Path, help="a sequence dataset whose training rows to use")
     args = parser.parse_args()
-    dims = {"frames": 12, "points": args.points}
-    schema = load_schema("sequence").arrow(dims)
-    rows = _rows(args.samples, args.points)
-    table = rows_to_table(rows, schema)
+    if args.data:
+        dataset = open_dataset(args.data, "train")
+        dims, schema = dataset.dimensions, dataset.schema.remove_metadata()
+        table = dataset.to_pyarrow().head(args.samples).cast(schema)
+        rows: list[dict[str, object]] = []
+        args.samples, args.points = table.num_rows, dims["points"]
+    else:
+        dims = {"frames": 12, "points": args.points}
+        schema = load_schema("sequence").arrow(dims)
+        rows = _rows(args.samples, args.points)
+        table = rows_to_table(rows, schema)
     work = Path(tempfile.mkdtemp(prefix="bench-shards-"))
     bare_file = work / "bare.parquet"
     store_root = work / "store"
@@ -118,9 +128,10 @@ def main() -> None:
     samples = args.samples
     t_write_bare, t_write_store = _best(write_bare), _best(write_store)
     t_read_bare, t_read_store, t_torch = _best(read_bare), _best(read_store), _best(read_torch)
-    t_rows = _best(lambda: rows_to_table(rows, schema), repeats=1)
+    t_rows = _best(lambda: rows_to_table(rows, schema), repeats=1) if rows else float("nan")
     size = sum(p.stat().st_size for p in store_root.rglob("*.parquet")) / 1e6
-    print(f"{samples} samples of 12 x {args.points} points, {size:.0f} MB zstd, row groups of {ROW_GROUP}")
+    source = f"the training rows of {args.data}" if args.data else "synthetic samples"
+    print(f"{samples} {source}, 12 x {args.points} points, {size:.0f} MB zstd, row groups of {ROW_GROUP}")
     print(f"{'':28s}{'bare pyarrow':>14s}{'store':>14s}{'ratio':>8s}")
     lines = [
         ("write (samples/s)", t_write_bare, t_write_store, 0.8),
@@ -130,7 +141,8 @@ def main() -> None:
     for name, bare, store, goal in lines:
         ratio = bare / store
         print(f"{name:28s}{samples / bare:14.0f}{samples / store:14.0f}{ratio:8.2f}   goal >= {goal}")
-    print(f"(rows -> Arrow table, not in the ratios: {samples / t_rows:.0f} samples/s)")
+    if rows:
+        print(f"(rows -> Arrow table, not in the ratios: {samples / t_rows:.0f} samples/s)")
     shutil.rmtree(work)
 
 
