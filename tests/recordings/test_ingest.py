@@ -207,13 +207,8 @@ def _run_stage(params: Path) -> subprocess.CompletedProcess[str]:
     )
 
 
-def test_a_stage_that_refuses_every_session_keeps_the_last_output(tmp_path: Path) -> None:
-    session = tmp_path / "raw" / "broken-session"
-    session.mkdir(parents=True)
-    (session / "rig.json").write_text(
-        '{"dictionary": "DICT_4X4_50", "markers": {"0": "base"}, "base": "base"}'
-    )
-    (session / "demo.mcap").write_bytes(b"\x89MCAP0\r\n" + bytes(64))  # a magic, then nothing readable
+def _last_output_and_params(tmp_path: Path) -> tuple[Path, Path]:
+    """A frames folder as a previous run left it, and params ingesting ``tmp_path/raw`` into it."""
     output = tmp_path / "frames"
     output.mkdir()
     (output / "kept.txt").write_text("from the last run")
@@ -221,6 +216,15 @@ def test_a_stage_that_refuses_every_session_keeps_the_last_output(tmp_path: Path
     params.write_text(
         f"ingest:\n  folders: [{tmp_path / 'raw'}]\n  output: {output}\n  metrics: {tmp_path / 'm.json'}\n"
     )
+    return output, params
+
+
+def test_a_stage_that_refuses_every_session_keeps_the_last_output(tmp_path: Path) -> None:
+    session = tmp_path / "raw" / "broken-session"
+    session.mkdir(parents=True)
+    (session / "rig.json").write_text(RIG)
+    (session / "demo.mcap").write_bytes(b"\x89MCAP0\r\n" + bytes(64))  # a magic, then nothing readable
+    output, params = _last_output_and_params(tmp_path)
     result = _run_stage(params)
     last = result.stderr.strip().splitlines()[-1]
     assert result.returncode != 0 and "every session" in last and "broken-session" in last
@@ -236,17 +240,9 @@ def test_a_killed_ingest_stage_leaves_the_last_output_and_a_rerun_recovers(tmp_p
     for name in ("s1", "s2", "s3"):
         session = tmp_path / "raw" / name
         session.mkdir(parents=True)
-        (session / "rig.json").write_text(
-            '{"dictionary": "DICT_4X4_50", "markers": {"0": "base"}, "base": "base"}'
-        )
+        (session / "rig.json").write_text(RIG)
         _write(session / "demo.mcap", "mcap", 60, [0] * 60)
-    output = tmp_path / "frames"
-    output.mkdir()
-    (output / "kept.txt").write_text("from the last run")
-    params = tmp_path / "params.yaml"
-    params.write_text(
-        f"ingest:\n  folders: [{tmp_path / 'raw'}]\n  output: {output}\n  metrics: {tmp_path / 'm.json'}\n"
-    )
+    output, params = _last_output_and_params(tmp_path)
     command = [sys.executable, "stages/ingest.py", "--params", str(params)]
     stage = subprocess.Popen(command, cwd=Path(__file__).parents[2], stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
