@@ -160,11 +160,11 @@ def plan_dataset(config: SimDatasetConfig) -> DatasetPlan:
 _worker: dict[str, Any] = {}
 
 
-def _init_worker(backend: str, settings: SampleSettings) -> None:
+def _init_worker(backend: str, settings: SampleSettings, root: str) -> None:
     logging.basicConfig(level=logging.WARNING)
     _worker["renderer"] = make_renderer(backend)
     _worker["settings"] = settings
-    _worker["workdir"] = Path(tempfile.mkdtemp(prefix="oksm-sim-"))
+    _worker["workdir"] = Path(tempfile.mkdtemp(dir=root))  # this worker's generated URDFs
 
 
 def _run_task(task: SampleTask) -> Outcome:
@@ -177,8 +177,10 @@ def _run_task(task: SampleTask) -> Outcome:
 
 
 def render_tasks(tasks: Sequence[SampleTask], config: SimDatasetConfig, backend: str) -> Iterator[Outcome]:
-    """Outcomes of ``tasks`` in plan order, rendered by ``config.workers`` processes."""
-    yield from spawn_map(_run_task, tasks, config.workers, _init_worker, (backend, config.settings))
+    """Outcomes of ``tasks`` in plan order, rendered by ``config.workers`` processes; the
+    workers' generated files live in one temporary folder this process removes at the end."""
+    with tempfile.TemporaryDirectory(prefix="oksm-sim-") as root:
+        yield from spawn_map(_run_task, tasks, config.workers, _init_worker, (backend, config.settings, root))
 
 
 @dataclass

@@ -6,6 +6,7 @@ import json
 import shutil
 import subprocess
 import sys
+import tempfile
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -81,12 +82,19 @@ def _write(config: SimDatasetConfig, root: Path) -> str:
     return open_dataset(root).content_hash()
 
 
-def test_same_params_same_content_whatever_the_worker_count(tmp_path: Path) -> None:
+def test_same_params_same_content_whatever_the_worker_count(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     require_sapien()
     config = SimDatasetConfig(
         per_category={"laptop": 2, "drawer": 2, "box": 1}, backend="sapien", workers=2, settings=TINY
     )
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))  # this process's temporary files
+    monkeypatch.setenv("TMPDIR", str(scratch))  # the spawned workers'
     first = _write(config, tmp_path / "a")
+    assert list(scratch.iterdir()) == []  # the workers' generated URDFs are gone with the run
     assert _write(replace(config, workers=1), tmp_path / "b") == first
     assert _write(replace(config, seed=5, workers=1), tmp_path / "c") != first
     frame = open_dataset(tmp_path / "a").to_pandas(["sample_id", "split"])
