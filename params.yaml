@@ -120,12 +120,12 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 42                   # 2730 steps of 16 over the 1029 training samples (288 procedural, 741 PartNet)
+  epochs: 84                   # 5376 steps of 16 over the 1011 training samples (288 procedural, 723 PartNet)
   batch_size: 16
   encoder: [64, 64, 128]       # widths of the per-point MLP's layers (the last is the frame feature's), every model:
                                #   the per-point MLP is most of a training step (reports/experiments.md)
-  points: 128                  # points per frame the model sees, a random subset of the shards' 1024: half the
-                               #   step time of 256, and more steps beat more points in the same minutes
+  points: 64                   # points per frame the model sees, a random subset of the shards' 1024: twice the
+                               #   steps of 128 in the same minutes, and more steps beat more points (reports/experiments.md)
   motion_cues:                 # per model, the motion channels each point carries (architectures.with_motion):
     pokenet: [first]           #   first: offset from the nearest point of frame 0; before: from that of the frame before
     gru: [first]               # the ablation keeps Pokenet's inputs
@@ -169,7 +169,7 @@ finetune:
   data: data/shards/real
   epochs: 20
   batch_size: 4
-  points: 128                  # as the sim model saw
+  points: 64                   # as the sim model saw
   learning_rate: 0.0003
   weight_decay: 0.0001
   warmup_share: 0.05
