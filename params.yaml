@@ -89,7 +89,9 @@ ingest:
   camera_order: null           # the two found cameras by root (as `oksm inspect` lists them), camera 1 first; null: by root
   cameras: null                # null: found by structure; else [{image, depth, info}, {...}], camera 1 first
   pair_tolerance_ms: 10.0      # largest stamp gap between the cameras' frames of a pair
-  strict: false                # true: a refused session fails the stage
+  strict: false                # true: a refused session fails the stage, and a damaged recording is refused
+  salvage_min_share: 0.5       # a damaged recording (cut, a chunk failing its CRC) is read as far as it can be and
+                               #   kept when this share of it was: its frames until the damage are a true record
   compression: {default: lz4, rgb: none}  # Parquet codecs of the frame tables: one (lz4, zstd, snappy, none)
                                #   or one per column; the colour images raw: lz4 saves little on them and paces the write
   output: data/frames

@@ -3,6 +3,9 @@
 Reads params ``ingest``; writes ``data/frames/<session>/{demo,calibration}``,
 ``data/frames/report.json`` (per session: frames, unpaired messages, MB/s, or why it was
 refused) and ``metrics/ingest.json`` (totals).
+A damaged recording (cut short, a chunk failing its CRC) is read as far as it can be and kept
+when ``salvage_min_share`` of it was; what it kept and lost goes to its frame table's
+``meta/info.json`` (``salvaged``), the report and the metrics.
 A session that cannot be read is reported and skipped; with ``strict: true``, or when every
 session is refused, the stage fails and leaves the previous ``data/frames`` as it was (the
 new one is built in a staging folder beside it and swapped in on success).
@@ -53,15 +56,24 @@ def main() -> None:
                 f"ingest: {len(refused)} session(s) refused ({why}); {typed.output} left as it was: {reasons}"
             )
     done = [r for r in report.values() if "error" not in r]
+    damages = [d for r in done for d in _damages(r)]
     write_metrics(
         {
             "sessions": len(report),
             "refused": len(refused),
+            "salvaged": len(damages),
+            "salvaged_messages_kept": sum(int(d["kept_messages"]) for d in damages),
+            "salvaged_messages_lost": sum(int(d["lost_messages"] or 0) for d in damages),
             "demo_frames": sum(r["recordings"]["demo"]["frames"] for r in done),
             "mb_per_s": sum(r["mb_per_s"] for r in done) / len(done) if done else 0.0,
         },
         typed.metrics,
     )
+
+
+def _damages(report: dict[str, Any]) -> list[dict[str, Any]]:
+    """What the damaged recordings of a session's report kept and lost."""
+    return [r["damage"] for r in report["recordings"].values() if r.get("damage")]
 
 
 def ingest_one(

@@ -45,10 +45,10 @@ def _pixels(message: Any, dtype: np.dtype, channels: int) -> NDArray[Any]:
     )
     height, width, step = int(message.height), int(message.width), int(message.step)
     row = width * channels * dtype.itemsize
-    if step < row or data.size < step * height:
+    if step < row or data.size != step * height:
         raise DecodeError(
-            f"{message.encoding} image {width}x{height}: {data.size} bytes, step {step}, "
-            f"expected at least {row} per row"
+            f"{message.encoding} image {width}x{height}: {data.size} bytes, step {step}: expected "
+            f"step x height = {step * height} bytes and a step of at least {row}"
         )
     dtype = dtype.newbyteorder(">") if getattr(message, "is_bigendian", 0) and dtype.itemsize > 1 else dtype
     if step == row:  # no row padding: a view of the message's buffer, no copy

@@ -2,7 +2,9 @@
 
 Readers: rosbags' ``AnyReader`` for ROS 1 bags, ROS 2 bag folders and ROS 2 profile MCAP
 files; the ``mcap`` package's non-seeking reader (with the ROS 1 and ROS 2 decoders) for MCAP
-files AnyReader refuses. Every failure is a ``RecordingError`` naming the file and the cause.
+files AnyReader refuses. Both check MCAP chunk CRCs. Every failure is a ``RecordingError``
+naming the file and the cause; with ``salvage``, a recording those readers refuse or break off
+is read as far as ``salvage`` reaches instead, and ``Recording.damage`` says what was lost.
 """
 
 from __future__ import annotations
@@ -15,7 +17,15 @@ from pathlib import Path
 from typing import Any
 
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from pipeline.recordings.salvage import (
+    Damage,
+    RawMessage,
+    mcap_messages,
+    ros1_messages,
+    sqlite3_messages,
+)
 
 #: ROS 2 message types under the names this package uses (ROS 1 names are mapped to them).
 ROS1_TO_ROS2 = {
@@ -109,8 +119,12 @@ class Recording:
     as reading a short recording. Use it as a context manager, or call ``close``.
     """
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, salvage: bool = False) -> None:
         self.path = Path(path)
+        self.salvage = salvage
+        self.damage: Damage | None = None
+        """What the last pass over the messages lost (None: nothing)."""
+        self._refused: str | None = None  # why the normal reader refused it (salvage mode)
         if not self.path.exists():
             raise RecordingError(self.path, "no such file or folder")
         self.kind = kind_of(self.path)
@@ -127,9 +141,17 @@ class Recording:
             try:
                 self._open()
             except RecordingError as error:  # AnyReader refuses non-ROS 2 profiles: fall back to mcap
-                if "Profile is not ros2" not in error.problem:
+                if "Profile is not ros2" in error.problem:
+                    self._use_mcap = True
+                elif self.salvage:
+                    self._refused = error.problem
+                else:
                     raise
-                self._use_mcap = True
+        elif self.salvage:
+            try:
+                self._open()
+            except RecordingError as error:
+                self._refused = error.problem
 
     def _open(self) -> AnyReader:
         """The rosbags reader, opened on first use (a RecordingError if it cannot be)."""
@@ -156,20 +178,59 @@ class Recording:
         self.close()
 
     def messages(self, topics: set[str] | None = None) -> Iterator[Message]:
-        """Decoded messages of ``topics`` (all when None), in log-time order."""
-        if self._use_mcap:
-            yield from self._mcap_messages(topics)
+        """Decoded messages of ``topics`` (all when None), in log-time order (file order when
+        salvaged). With ``salvage``, a read that breaks off ends there and ``damage`` says so."""
+        self.damage = None
+        if self._refused is not None:
+            yield from self._salvaged(topics, self._refused, set())
             return
+        seen: set[tuple[str, int]] = set()
+        try:
+            for message in self._mcap_messages(topics) if self._use_mcap else self._indexed_messages(topics):
+                seen.add((message.topic, message.log_time_ns))
+                yield message
+        except RecordingError as error:
+            if not self.salvage:
+                raise
+            # On from the break with the salvage readers, past the messages already given.
+            expected = self._reader.message_count if self._reader is not None else None
+            yield from self._salvaged(topics, error.problem, seen, expected)
+
+    def _indexed_messages(self, topics: set[str] | None) -> Iterator[Message]:
         reader = self._open()
         try:
             connections = [c for c in reader.connections if topics is None or c.topic in topics]
             for connection, timestamp, raw in reader.messages(connections=connections):
                 data = reader.deserialize(raw, connection.msgtype)
                 yield Message(connection.topic, _ros2_name(connection.msgtype), timestamp, data)
-        except RecordingError:
-            raise
         except Exception as error:  # rosbags raises many kinds for broken bags
             raise RecordingError(self.path, _reason(error)) from error
+
+    def _salvaged(
+        self, topics: set[str] | None, problem: str, seen: set[tuple[str, int]], expected: int | None = None
+    ) -> Iterator[Message]:
+        """Decoded messages as far as the salvage readers reach, in file order, but ``seen``."""
+        damage = Damage(str(self.path), problem)
+        damage.expected_messages, damage.expected_seconds = _ros2_expectation(self.path)
+        damage.expected_messages = damage.expected_messages or expected
+        self.damage = damage
+        decoder = _Decoder()
+        for raw in self._raw_salvaged(damage):
+            if (topics is not None and raw.topic not in topics) or (raw.topic, raw.log_time_ns) in seen:
+                continue
+            data = decoder.decode(raw)
+            if data is not None:
+                yield Message(raw.topic, _ros2_name(raw.msgtype), raw.log_time_ns, data)
+        if damage.kept_messages == 0 and not seen:
+            raise RecordingError(self.path, f"{damage.problem}; no message could be salvaged")
+
+    def _raw_salvaged(self, damage: Damage) -> Iterator[RawMessage]:
+        if self.kind == "ros1":
+            yield from ros1_messages(self.path, damage)
+            return
+        files = [self.path] if self.path.is_file() else _storage_files(self.path)
+        for file in files:
+            yield from (mcap_messages if file.suffix == ".mcap" else sqlite3_messages)(file, damage)
 
     def _mcap_messages(self, topics: set[str] | None) -> Iterator[Message]:
         from mcap.reader import NonSeekingReader
@@ -181,7 +242,8 @@ class Recording:
         try:
             with self.path.open("rb") as stream:
                 wanted = list(topics) if topics else None
-                for schema, channel, message in NonSeekingReader(stream).iter_messages(topics=wanted):
+                reader = NonSeekingReader(stream, validate_crcs=True)
+                for schema, channel, message in reader.iter_messages(topics=wanted):
                     if channel.message_encoding not in ("cdr", "ros1") or schema is None:
                         continue  # non-ROS channels are listed by inventory(), not decoded
                     if schema.id not in decoders:
@@ -201,7 +263,15 @@ class Recording:
 
     def topic_types(self) -> dict[str, str]:
         """Topic -> message type, from the recording's connection records (no pass over messages
-        where the format indexes them; plain MCAP of another profile needs one)."""
+        where the format indexes them; plain MCAP of another profile and salvage need one)."""
+        if self._refused is not None:
+            found: dict[str, str] = {}
+            damage = Damage(str(self.path), self._refused)
+            for raw in self._raw_salvaged(damage):
+                found.setdefault(raw.topic, _ros2_name(raw.msgtype))
+            if not found:
+                raise RecordingError(self.path, f"{damage.problem}; no message could be salvaged")
+            return found
         if self._use_mcap:
             return {topic: kind for topic, (kind, _) in self.inventory().topics.items()}
         return {c.topic: _ros2_name(c.msgtype) for c in self._open().connections}
@@ -209,6 +279,8 @@ class Recording:
     def inventory(self) -> Inventory:
         """Message counts per topic (reads the whole recording, decoding nothing)."""
         found = Inventory(self.kind)
+        if self._refused is not None:
+            return self._salvaged_inventory(found)
         if self._use_mcap:
             return self._mcap_inventory(found)
         reader = self._open()
@@ -233,7 +305,7 @@ class Recording:
         types: dict[str, str] = {}
         try:
             with self.path.open("rb") as stream:
-                for schema, channel, message in NonSeekingReader(stream).iter_messages():
+                for schema, channel, message in NonSeekingReader(stream, validate_crcs=True).iter_messages():
                     counts[channel.topic] += 1
                     _extend(found.spans, channel.topic, int(message.log_time))
                     types[channel.topic] = _ros2_name(schema.name) if schema else ""
@@ -245,6 +317,71 @@ class Recording:
             raise RecordingError(self.path, _reason(error)) from error
         found.topics = {topic: (types[topic], counts[topic]) for topic in sorted(types)}
         return found
+
+    def _salvaged_inventory(self, found: Inventory) -> Inventory:
+        counts: Counter[str] = Counter()
+        types: dict[str, str] = {}
+        self.damage = Damage(str(self.path), self._refused or "")
+        for raw in self._raw_salvaged(self.damage):
+            counts[raw.topic] += 1
+            types[raw.topic] = _ros2_name(raw.msgtype)
+            _extend(found.spans, raw.topic, raw.log_time_ns)
+            if raw.encoding not in ("cdr", "ros1"):
+                found.undecodable[raw.topic] = f"message encoding {raw.encoding!r} is not ROS"
+        found.topics = {topic: (types[topic], counts[topic]) for topic in sorted(types)}
+        return found
+
+
+class _Decoder:
+    """Salvaged messages decoded with rosbags, their types registered from the definitions the
+    recording carries where the bundled ROS 1 Noetic / ROS 2 Humble stores lack them."""
+
+    def __init__(self) -> None:
+        self.stores = {"ros1": get_typestore(Stores.ROS1_NOETIC), "cdr": get_typestore(Stores.ROS2_HUMBLE)}
+
+    def decode(self, raw: RawMessage) -> Any | None:
+        """The message, or None when its encoding or type cannot be decoded."""
+        store = self.stores.get(raw.encoding)
+        if store is None:
+            return None
+        name = _ros2_name(raw.msgtype)
+        if name not in store.types:
+            if not raw.definition:
+                return None
+            try:
+                store.register(get_types_from_msg(raw.definition, name))
+            except Exception:  # a definition rosbags cannot parse: its messages are skipped
+                return None
+        try:
+            if raw.encoding == "ros1":
+                return store.deserialize_ros1(raw.data, name)
+            return store.deserialize_cdr(raw.data, name)
+        except Exception:  # a cut or garbled payload
+            return None
+
+
+def _storage_files(folder: Path) -> list[Path]:
+    """A ROS 2 bag folder's storage files, in the order metadata.yaml lists them (else by name)."""
+    files = sorted(p for p in folder.iterdir() if p.suffix in (".mcap", ".db3"))
+    try:
+        import yaml
+
+        info = yaml.safe_load((folder / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        listed = [folder / name for name in info["relative_file_paths"]]
+        return [p for p in listed if p.is_file()] + [p for p in files if p not in listed]
+    except Exception:  # missing or broken metadata.yaml: by name
+        return files
+
+
+def _ros2_expectation(path: Path) -> tuple[int | None, float | None]:
+    """Message count and duration (s) a ROS 2 bag folder's metadata.yaml gives, if it does."""
+    try:
+        import yaml
+
+        info = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        return int(info["message_count"]), float(info["duration"]["nanoseconds"]) / 1e9
+    except Exception:
+        return None, None
 
 
 def _extend(spans: dict[str, tuple[int, int]], topic: str, time_ns: int) -> None:

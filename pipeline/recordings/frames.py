@@ -87,11 +87,13 @@ def ingest_session(
             size += sum(
                 p.stat().st_size for p in ([path] if path.is_file() else path.rglob("*")) if p.is_file()
             )
-            with Recording(path) as recording:
+            with Recording(path, salvage=config.salvage_min_share is not None) as recording:
                 report = ingest_recording(
                     recording, config, _writer(dataset, split), f"{session.name}/{split}"
                 )
             reports[split] = asdict(report)
+            if report.damage is not None and dataset.writer is not None:
+                dataset.writer.salvaged[split] = report.damage
     except BaseException as caught:
         error = caught
         raise

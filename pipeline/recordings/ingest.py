@@ -59,6 +59,9 @@ class IngestConfig:
     """Largest stamp difference between the two cameras' frames of a pair."""
     tf_topic: str = "/tf_static"
     """Where the cameras' extrinsics are published."""
+    salvage_min_share: float | None = 0.5
+    """A damaged recording is read as far as it can be (``salvage``) and kept when at least
+    this share of it was; None: a damaged recording is refused."""
 
 
 @dataclass
@@ -72,6 +75,7 @@ class IngestReport:
     cameras: list[dict[str, str]] = field(default_factory=list)
     extrinsics_from: str = ""
     seconds: float = 0.0
+    damage: dict[str, object] | None = None
     error: str | None = None
 
 
@@ -197,4 +201,14 @@ def ingest_recording(
     report.seconds = time.perf_counter() - start
     if index == 0:
         raise RecordingError(recording.path, f"no stereo frame could be paired ({report.unpaired})")
+    if recording.damage is not None:
+        report.damage = recording.damage.summary()
+        share, least = recording.damage.kept_share, config.salvage_min_share or 0.0
+        if share < least:
+            raise RecordingError(
+                recording.path,
+                f"damaged ({recording.damage.problem}); {share:.0%} of it could be read, under "
+                f"ingest.salvage_min_share ({least:.0%})",
+            )
+        log.warning("%s: damaged, %.0f%% salvaged: %s", recording.path, 100 * share, recording.damage.problem)
     return report

@@ -34,12 +34,20 @@ class IngestParams:
     pair_tolerance_ms: Annotated[float, Field(gt=0.0)] = 10.0
     """Largest stamp gap between the two cameras' frames of a pair."""
     strict: bool = False
-    """A refused session fails the stage (else it is reported and skipped)."""
+    """A refused session fails the stage (else it is reported and skipped), and a damaged
+    recording is refused, not salvaged."""
+    salvage_min_share: Annotated[float, Field(ge=0.0, le=1.0)] = 0.5
+    """A damaged recording (cut, a chunk failing its CRC) is kept when at least this share of it
+    could be read (``recordings.salvage``): of the messages or data its metadata or header
+    says it held, else of the file's bytes (a plain MCAP file cut short cannot tell)."""
     compression: Annotated[str | dict[str, str], AfterValidator(_codecs)] = "lz4"
     """Parquet codec of the frame tables: one (lz4, zstd, snappy, none) or one per column."""
 
     def config(self) -> IngestConfig:
         """How each recording is read."""
         return IngestConfig(
-            cameras=self.cameras, camera_order=self.camera_order, pair_tolerance_ms=self.pair_tolerance_ms
+            cameras=self.cameras,
+            camera_order=self.camera_order,
+            pair_tolerance_ms=self.pair_tolerance_ms,
+            salvage_min_share=None if self.strict else self.salvage_min_share,
         )

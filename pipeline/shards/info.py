@@ -54,6 +54,8 @@ class DatasetInfo:
     (``seen`` or ``unseen`` category) and ``folder``; empty when the table has none."""
     object_split_rule: str = ""
     """How ``objects`` were split, in words (ratios, salt, unseen categories)."""
+    salvaged: dict[str, dict[str, Any]] = field(default_factory=dict)
+    """Split -> what was kept and lost of its damaged recording (``salvage.Damage.summary``)."""
 
     def write(self, root: str | Path) -> None:
         """Write ``meta/info.json`` under ``root``."""

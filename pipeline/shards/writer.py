@@ -224,6 +224,8 @@ class DatasetWriter:
         """Objects split by object, for ``meta/info.json`` and the card (``DatasetInfo.objects``)."""
         self.object_split_rule = ""
         """How they were split (``DatasetInfo.object_split_rule``)."""
+        self.salvaged: dict[str, dict[str, Any]] = {}
+        """Split -> what its damaged source kept and lost (``DatasetInfo.salvaged``)."""
 
     def __enter__(self) -> DatasetWriter:
         shutil.rmtree(self.staging, ignore_errors=True)
@@ -263,6 +265,7 @@ class DatasetWriter:
             provenance=json.loads(self.provenance.to_json()),
             objects=self.objects,
             object_split_rule=self.object_split_rule,
+            salvaged=self.salvaged,
         )
         info.write(self.staging)
         (self.staging / CARD_PATH).write_text(dataset_card(info, self.table_schema))
