@@ -23,20 +23,32 @@ from pipeline.simrig.session_recorder import RecorderConfig, record_session
 from tests.sim.conftest import require_sapien
 
 
-def _session(root: Path, category: str, seed: int, fmt: str) -> tuple[dict[str, Any], dict[str, Any], Any]:
+def _record(root: Path, category: str, seed: int, fmt: str) -> Path:
+    """A session recorded and ingested under ``root``: its frames folder ``root/frames/s``."""
     require_sapien()
     config = RecorderConfig(rig=RigConfig(rate_hz=10.0), calibration_views=6)
     record_session(root / "raw" / "s", category, seed, fmt, config, root / "truth.json")
     ingest_session(open_session(root / "raw" / "s"), IngestConfig(), root / "frames", Provenance())
     shutil.copy(root / "raw" / "s" / "rig.json", root / "frames" / "s" / "rig.json")
-    result, frames = session_ground_truth(root / "frames" / "s")
+    return root / "frames" / "s"
+
+
+def _session(root: Path, category: str, seed: int, fmt: str) -> tuple[dict[str, Any], dict[str, Any], Any]:
+    result, frames = session_ground_truth(_record(root, category, seed, fmt))
     return result, json.loads((root / "truth.json").read_text()), frames
 
 
 @pytest.fixture(scope="module")
-def microwave(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict[str, Any], dict[str, Any], Any]:
-    """A one-door microwave about 1 m from the rig, recorded as a ROS 1 bag."""
-    return _session(tmp_path_factory.mktemp("microwave"), "microwave", 3, "ros1")
+def microwave_frames(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A one-door microwave about 1 m from the rig, recorded as a ROS 1 bag and ingested."""
+    return _record(tmp_path_factory.mktemp("microwave"), "microwave", 3, "ros1")
+
+
+@pytest.fixture(scope="module")
+def microwave(microwave_frames: Path) -> tuple[dict[str, Any], dict[str, Any], Any]:
+    """Its ground truth, the recorder's truth and the marker frames."""
+    result, frames = session_ground_truth(microwave_frames)
+    return result, json.loads((microwave_frames.parents[1] / "truth.json").read_text()), frames
 
 
 def test_calibration_recovers_the_extrinsics_that_tf_static_gets_wrong(microwave: Any) -> None:
@@ -88,3 +100,39 @@ def test_the_order_of_a_two_joint_demonstration(tmp_path: Path) -> None:
     assert [j["link"] for j in result["oksm"]["joints"]] == true_order
     assert score["order_right"] and score["dof_right"]
     assert all(j["type_right"] and j["direction_deg"] < 3.0 for j in score["joints"])
+
+
+def test_a_killed_groundtruth_stage_leaves_the_last_output_and_a_rerun_recovers(
+    microwave_frames: Path, tmp_path: Path
+) -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    for name in ("s1", "s2", "s3"):
+        (frames / name).symlink_to(microwave_frames, target_is_directory=True)
+    output, pictures = tmp_path / "gt", tmp_path / "pictures"
+    for folder in (output, pictures):
+        folder.mkdir()
+        (folder / "kept.txt").write_text("from the last run")
+    params = tmp_path / "params.yaml"
+    params.write_text(f"groundtruth:\n  frames: {frames}\n  output: {output}\n  pictures: {pictures}\n")
+    command = [sys.executable, "stages/groundtruth.py", "--params", str(params)]
+    cwd = Path(__file__).parents[2]
+    stage = subprocess.Popen(command, cwd=cwd, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300
+    while not list(tmp_path.glob(".gt.staging-new-*/s1.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    stage.send_signal(signal.SIGKILL)  # session 1 written into staging, the others not
+    stage.wait()
+    assert stage.returncode == -signal.SIGKILL
+    for folder in (output, pictures):
+        assert [p.name for p in folder.iterdir()] == ["kept.txt"]
+    rerun = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
+    assert rerun.returncode == 0, rerun.stderr
+    assert sorted(p.name for p in output.iterdir()) == ["s1.json", "s2.json", "s3.json"]
+    assert sorted(p.name for p in pictures.iterdir()) == ["s1.png", "s2.png", "s3.png"]
+    assert not list(tmp_path.glob(".*staging*"))  # the killed run's staging folders are gone
