@@ -5,18 +5,19 @@ and its origin at the markers' centroid when two of them are first seen together
 first seen later join the layout once the part's pose is known. A pose is a rigid fit
 (Kabsch, scipy) of the layout to the triangulated corners, refitted without markers whose
 corners sit off the fit (outliers); where that is impossible but one camera sees two of
-the part's markers, PnP on that camera gives it; otherwise the frame is a gap.
+the part's markers, PnP on that camera gives it, the planar ambiguity resolved against the
+part's last pose (``pnp``); otherwise the frame is a gap.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
 from numpy.typing import NDArray
 
 from pipeline.geometry import invert, make_transform, rigid_fit, transform_points
+from pipeline.groundtruth.pnp import single_camera_pose
 from pipeline.groundtruth.triangulate import FrameMarkers, StereoCameras, fit_points
 
 Array = NDArray[np.float64]
@@ -103,6 +104,14 @@ def _centred(seen: dict[int, Array]) -> tuple[dict[int, Array], Array]:
     return {i: c - centroid for i, c in seen.items()}, make_transform(np.eye(3), centroid)
 
 
+def _last_pose(track: PartTrack) -> tuple[Array | None, int]:
+    """The track's last pose and how many frames ago it was (None, 0 before the first)."""
+    for back, pose in enumerate(reversed(track.poses), start=1):
+        if pose is not None:
+            return pose, back
+    return None, 0
+
+
 def _pose(
     track: PartTrack,
     seen: dict[int, Array],
@@ -128,16 +137,17 @@ def _pose(
             ids = [i for i, w in zip(ids, worst, strict=True) if w <= outlier_m] or [
                 ids[int(np.argmin(worst))]
             ]
+    guess, frames_since = _last_pose(track)
     for camera, pixels in enumerate(frame.pixels):  # one camera alone: PnP on the layout
         ids = [i for i in pixels if parts.get(i) == name and i in track.layout]
         if len(ids) >= 2:
             object_points = np.concatenate([track.layout[i] for i in ids])
             image_points = np.concatenate([pixels[i] for i in ids])
             K, d = (cameras.K1, cameras.d1) if camera == 0 else (cameras.K2, cameras.d2)
-            ok, rvec, tvec = cv2.solvePnP(object_points, image_points, K, d, flags=cv2.SOLVEPNP_ITERATIVE)
-            if ok:
-                camera_from_layout = make_transform(cv2.Rodrigues(rvec)[0], tvec.reshape(3))
-                if camera == 1:
-                    camera_from_layout = invert(cameras.camera2_from_camera1) @ camera_from_layout
-                return camera_from_layout, f"pnp{camera + 1}"
+            to_camera = np.eye(4) if camera == 0 else cameras.camera2_from_camera1
+            found = single_camera_pose(
+                object_points, image_points, K, d, None if guess is None else to_camera @ guess, frames_since
+            )
+            if found is not None:
+                return invert(to_camera) @ found, f"pnp{camera + 1}"
     return None, "gap"
