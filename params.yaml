@@ -79,6 +79,8 @@ record:
   rate_hz: 15.0
   shader: minimal              # SAPIEN camera shader: minimal or default (PBR, slower on software Vulkan: benchmarks/record.py)
   calibration_views: 8         # board poses (3 frames each)
+  room: true                   # walls behind and beside the object, as in a kitchen: what a real rig also sees
+  clutter: 2                   # boxes on the floor beside the object (with room)
   workers: 2                   # sessions recorded at once (processes); the logs do not depend on it
   seed: 0
   output: data/raw/sim         # session folders (recordings + rig.json)

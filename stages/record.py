@@ -23,7 +23,9 @@ log = logging.getLogger("record")
 
 def main() -> None:
     params = open_stage("record", __doc__).typed(RecordParams)
-    config = RecorderConfig(rig=params.rig(), calibration_views=params.calibration_views)
+    config = RecorderConfig(
+        rig=params.rig(), calibration_views=params.calibration_views, room=params.room, clutter=params.clutter
+    )
     with staged_folder(params.output) as output, staged_folder(params.truth) as truth:
         record(params, config, output, truth)
 

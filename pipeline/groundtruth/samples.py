@@ -2,7 +2,8 @@
 
 The object is cut from the scene by a box around every triangulated marker corner of the
 recording (grown by ``margin``), and the floor (the dominant plane, by a seeded RANSAC so
-that ``dvc repro`` repeats) is removed. Camera 1 alone is used (documented choice: its depth
+that ``dvc repro`` repeats) and the walls behind the object (``clouds.floor.wall_planes``)
+are removed. Camera 1 alone is used (documented choice: its depth
 is registered to the frame the OKSM is given in, and fusing camera 2 would add its
 calibration error to the cloud).
 """
@@ -14,7 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.clouds.floor import floor_plane, gravity_pose
+from pipeline.clouds.floor import floor_plane, gravity_pose, off_walls, wall_planes
+from pipeline.clouds.motion import moved_points
 from pipeline.clouds.pinhole import backproject
 from pipeline.clouds.sampling import farthest_point_sample
 from pipeline.geometry.front import sequence_front_yaw
@@ -78,10 +80,12 @@ def recording_sample(
         return None
     low, high = every.reshape(-1, 3).min(axis=0) - margin, every.reshape(-1, 3).max(axis=0) + margin
     chosen = np.linspace(0, len(depths) - 1, frames).round().astype(np.int64)
-    plane = floor_plane(backproject(depths[chosen[0]], K))  # gravity, for the model's input frame
+    first = backproject(depths[chosen[0]], K)
+    plane = floor_plane(first)  # gravity, for the model's input frame
+    walls = wall_planes(first, plane, np.concatenate(moved_points(depths[chosen[0]], depths[chosen[-1]], K)))
     clouds = np.empty((frames, points, 3), np.float32)
     for k, index in enumerate(chosen):
-        cloud = object_cloud(backproject(depths[index], K), low, high)
+        cloud = object_cloud(off_walls(backproject(depths[index], K), walls), low, high)
         if len(cloud) == 0:
             return None
         clouds[k], _ = farthest_point_sample(cloud, np.full(len(cloud), -1, np.int16), points, rng)

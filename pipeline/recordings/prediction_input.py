@@ -1,9 +1,12 @@
 """A new recording to Pokenet's input, with no ground truth: ingest, cut the object, sample.
 
-Nothing here reads markers or truth. The object is the scene cluster in front of camera 1:
-the floor (the dominant plane, found in frame 0: the cameras stand still) is removed, the
-points are clustered (open3d DBSCAN) and the cluster nearest the image centre is kept; its
-bounding box, grown by ``margin`` so that opening parts stay inside, cuts every frame.
+Nothing here reads markers or truth. The object is found in camera 1's first frame (the
+cameras stand still): the floor and the walls (``clouds.floor``) are removed, the rest is
+clustered (open3d DBSCAN), and the cluster holding most of what moves during the
+demonstration (depth changed between the first and the last frame) is the object, else the
+one nearest the image centre. Its bounding box, grown by ``margin`` so that opening parts
+stay inside, cuts every frame; a box wider than
+``MAX_CROP_M`` is refused (walls or clutter taken for the object).
 ``frames`` frames evenly spread over the recording are farthest-point sampled to ``points``
 points each. A hand in the scene stays in the cloud (the simulated samples leave it out).
 """
@@ -17,8 +20,10 @@ from typing import Any
 import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
-from pipeline.clouds.floor import floor_plane, gravity_pose
+from pipeline.clouds.floor import floor_plane, gravity_pose, off_walls, wall_planes
+from pipeline.clouds.motion import moved_points
 from pipeline.clouds.pinhole import backproject
 from pipeline.clouds.sampling import farthest_point_sample
 from pipeline.recordings.formats import Recording, RecordingError
@@ -42,6 +47,8 @@ class RecordingInput:
     camera_pose: NDArray[np.float64]
     """(4, 4) a gravity-aligned world_from_camera (rotation only) from the floor, identity
     when no floor was found (the model then takes the camera's -y as up)."""
+    crop: ObjectCrop
+    """Where the object was found, and what was removed around it."""
 
 
 def camera1_depths(
@@ -62,6 +69,10 @@ def camera1_depths(
     return depths, intrinsics[0]
 
 
+#: The widest object crop believed (m): more than the largest kitchen object, opened.
+MAX_CROP_M = 2.5
+
+
 def above_floor(cloud: Array, plane: Array | None, clearance: float = 0.015) -> Array:
     """The points more than ``clearance`` above the floor plane (all when there is none)."""
     if plane is None:
@@ -69,25 +80,82 @@ def above_floor(cloud: Array, plane: Array | None, clearance: float = 0.015) -> 
     return cloud[cloud @ plane[:3] + plane[3] > clearance]
 
 
-def _object_box(cloud: Array, plane: Array | None, margin: float, source: Path) -> tuple[Array, Array]:
-    """The bounding box of the cluster nearest the optical axis, grown by ``margin`` of its size."""
-    scene = above_floor(cloud, plane)
+@dataclass(frozen=True)
+class ObjectCrop:
+    """Where the object is in camera 1's frames."""
+
+    low: Array
+    """The crop box's low corner (camera 1's frame): the object's frame-0 box, grown."""
+    high: Array
+    """Its high corner."""
+    core: Array
+    """The object's frame-0 points (1 cm grid): a frame's point cluster that touches them is the object."""
+    walls: list[Array]
+    """The walls removed (``clouds.floor.wall_planes``)."""
+
+
+def _object_crop(
+    cloud: Array, moved: tuple[Array, Array], plane: Array | None, margin: float, source: Path
+) -> ObjectCrop:
+    """The object's cluster's box and the crop grown from it by ``margin`` of its size."""
+    walls = wall_planes(cloud, plane, np.concatenate(moved))
+    scene = off_walls(above_floor(cloud, plane), walls)
     if len(scene) < 100:
-        raise RecordingError(
-            source, f"camera 1 sees only {len(scene)} points off the floor in the first frame"
-        )
-    sparse = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(scene)).voxel_down_sample(0.01)
-    xyz = np.asarray(sparse.points)
-    labels = np.asarray(sparse.cluster_dbscan(eps=0.03, min_points=10))
+        raise RecordingError(source, f"camera 1 sees only {len(scene)} points off the floor and walls")
+    xyz, labels = _clusters(scene)
     if (labels >= 0).sum() == 0:
         raise RecordingError(source, "no object found in front of camera 1 (no point cluster)")
-    off_axis = np.hypot(xyz[:, 0] / xyz[:, 2], xyz[:, 1] / xyz[:, 2])
-    candidates = labels >= 0
-    nearest = labels[candidates][int(np.argmin(off_axis[candidates]))]
-    chosen = xyz[labels == nearest]
-    low, high = chosen.min(axis=0), chosen.max(axis=0)
+    chosen = _moving_cluster(xyz, labels, off_walls(above_floor(moved[0], plane), walls))
+    if chosen is None:
+        off_axis = np.hypot(xyz[:, 0] / xyz[:, 2], xyz[:, 1] / xyz[:, 2])
+        candidates = labels >= 0
+        chosen = labels[candidates][int(np.argmin(off_axis[candidates]))]
+    cluster = xyz[labels == chosen]
+    low, high = cluster.min(axis=0), cluster.max(axis=0)
     grow = margin * (high - low).max()
-    return low - grow, high + grow
+    span = float((high - low).max())
+    if span > MAX_CROP_M:
+        raise RecordingError(
+            source,
+            f"the object crop spans {span:.1f} m (more than {MAX_CROP_M} m): a wall or clutter was "
+            f"taken for the object ({len(walls)} wall(s) found and removed)",
+        )
+    return ObjectCrop(low - grow, high + grow, cluster, walls)
+
+
+def _clusters(xyz: Array) -> tuple[Array, NDArray[np.int64]]:
+    """``xyz`` on a 1 cm grid and its DBSCAN labels (3 cm reach; -1: noise)."""
+    sparse = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(xyz)).voxel_down_sample(0.01)
+    return np.asarray(sparse.points), np.asarray(sparse.cluster_dbscan(eps=0.03, min_points=10))
+
+
+def touching(xyz: Array, core: Array, reach: float = 0.03) -> Array:
+    """The points of ``xyz`` in clusters that come within ``reach`` of the points ``core``: the
+    object as it opens and what holds it (a hand), without clutter standing apart."""
+    grid, labels = _clusters(xyz)
+    if not len(grid):
+        return xyz
+    distance, _ = cKDTree(core).query(grid, distance_upper_bound=reach)
+    kept = {int(label) for label in np.unique(labels[np.isfinite(distance) & (labels >= 0)])}
+    if not kept:
+        return xyz
+    _, nearest = cKDTree(grid).query(xyz)
+    return xyz[np.isin(labels[nearest], list(kept))]
+
+
+def _moving_cluster(xyz: Array, labels: NDArray[np.int64], moved: Array) -> int | None:
+    """The cluster label holding most of the ``moved`` points (within 2 cm), or None if none do."""
+    if len(moved) < 20:
+        return None
+    tree = o3d.geometry.KDTreeFlann(o3d.geometry.PointCloud(o3d.utility.Vector3dVector(xyz)))
+    votes: dict[int, int] = {}
+    for point in moved[:: max(1, len(moved) // 2000)]:
+        found, index, _ = tree.search_radius_vector_3d(point, 0.02)
+        if found:
+            label = int(labels[index[0]])
+            if label >= 0:
+                votes[label] = votes.get(label, 0) + 1
+    return max(votes, key=lambda label: votes[label]) if votes else None
 
 
 def recording_input(
@@ -104,16 +172,23 @@ def recording_input(
     if len(depths) < frames:
         raise RecordingError(source, f"{len(depths)} stereo frames, fewer than the {frames} a sample needs")
     chosen = np.linspace(0, len(depths) - 1, frames).round().astype(np.int64)
-    first = backproject(depths[chosen[0]].astype(np.float32) / 1000.0, K)
+    first_depth = depths[chosen[0]].astype(np.float32) / 1000.0
+    first = backproject(first_depth, K)
     plane = floor_plane(first)  # the cameras stand still: one floor for the whole recording
-    low, high = _object_box(first, plane, margin, source)
+    moved = moved_points(first_depth, depths[chosen[-1]].astype(np.float32) / 1000.0, K)
+    crop = _object_crop(first, moved, plane, margin, source)
     rng = np.random.default_rng(seed)
     cloud = np.empty((frames, points, 3), np.float32)
     for k, index in enumerate(chosen):
-        xyz = above_floor(backproject(depths[index].astype(np.float32) / 1000.0, K), plane)
-        xyz = xyz[np.all((xyz >= low) & (xyz <= high), axis=1)]
+        xyz = object_points(backproject(depths[index].astype(np.float32) / 1000.0, K), plane, crop)
         if len(xyz) < 50:
             raise RecordingError(source, f"frame {index}: only {len(xyz)} object points")
         cloud[k], _ = farthest_point_sample(xyz, np.zeros(len(xyz), np.int16), points, rng)
     pose = gravity_pose(plane[:3]) if plane is not None else np.eye(4)
-    return RecordingInput(cloud, K, chosen, len(depths), pose)
+    return RecordingInput(cloud, K, chosen, len(depths), pose, crop)
+
+
+def object_points(xyz: Array, plane: Array | None, crop: ObjectCrop) -> Array:
+    """A frame's object points: off the floor and walls, in the crop, in clusters touching the object."""
+    xyz = off_walls(above_floor(xyz, plane), crop.walls)
+    return touching(xyz[np.all((xyz >= crop.low) & (xyz <= crop.high), axis=1)], crop.core)

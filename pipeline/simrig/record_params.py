@@ -71,6 +71,10 @@ class RecordParams:
     """SAPIEN camera shader (default: PBR, slower on software Vulkan)."""
     calibration_views: Annotated[int, Field(ge=3)] = 8
     """Board poses of the calibration recording (3 frames each)."""
+    room: bool = True
+    """Walls behind and beside the object, as in a kitchen."""
+    clutter: Annotated[int, Field(ge=0)] = 2
+    """Boxes on the floor beside the object (with ``room``)."""
     workers: Annotated[int, Field(gt=0)] = 2
     """Sessions recorded at once (processes); the logs do not depend on it."""
     seed: int = 0

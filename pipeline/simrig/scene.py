@@ -163,6 +163,55 @@ class RecorderScene:
                 back = _quad(card - marker.normal * 0.0005, -marker.normal, np.full((4, 4), 235, np.uint8))
                 self.cards.append((self._entity(back, f"tab{marker.marker_id}"), marker.link, np.eye(4)))
 
+    def add_room(
+        self, vertices: Array, front: Array, floor_z: float, rng: np.random.Generator, clutter: int
+    ) -> None:
+        """A back wall behind the object, a side wall on the side away from the cameras (they
+        stand to the object's left), and ``clutter`` boxes on the floor beside it: what a rig
+        in a kitchen also sees. ``vertices`` (world) span the object over its whole motion."""
+        import sapien
+
+        ahead = np.array([front[0], front[1], 0.0]) / np.hypot(front[0], front[1])
+        left = np.array([-ahead[1], ahead[0], 0.0])
+        up = np.array([0.0, 0.0, 1.0])
+        rotation = np.stack([ahead, left, up], axis=1)
+        along, across = vertices @ ahead, vertices @ left
+        back = float(along.min()) - rng.uniform(0.02, 0.3)
+        side = float(across.min()) - rng.uniform(0.1, 0.6)
+        height = 2.4
+
+        def box(center: Array, half: list[float], colour: list[float], name: str) -> None:
+            builder = self.scene.create_actor_builder()
+            builder.add_box_visual(
+                sapien.Pose(), half, material=sapien.render.RenderMaterial(base_color=[*colour, 1.0])
+            )
+            pose = np.eye(4)
+            pose[:3, :3], pose[:3, 3] = rotation, center
+            builder.build_kinematic(name=name).set_pose(_pose(pose))
+
+        middle = float(across.mean())
+        box(
+            back * ahead + middle * left + (floor_z + height / 2) * up,
+            [0.025, 2.5, height / 2],
+            [0.8, 0.79, 0.76],
+            "back_wall",
+        )
+        box(
+            (back + 1.5) * ahead + (side - 0.025) * left + (floor_z + height / 2) * up,
+            [1.5, 0.025, height / 2],
+            [0.74, 0.76, 0.78],
+            "side_wall",
+        )
+        for k in range(clutter):  # between the object and the side wall, and behind it on the left
+            half = rng.uniform(0.05, 0.15, 3)
+            if k % 2 == 0:
+                spot = (along.min() + half[0] + rng.uniform(0.0, 0.2)) * ahead + (
+                    across.min() - 0.06 - half[1]
+                ) * left
+            else:
+                spot = (back + 0.03 + half[0]) * ahead + (across.max() + 0.1 + half[1]) * left
+            box(spot + (floor_z + half[2]) * up, list(half), list(rng.uniform(0.2, 0.9, 3)), f"clutter{k}")
+
     def add_board(self, image: NDArray[np.uint8], width: float, height: float) -> Any:
         """A flat board (e.g. ChArUco), ``width`` x ``height`` metres; returns its entity (to be posed).
 

@@ -68,6 +68,10 @@ class RecorderConfig:
     """Calibration board."""
     calibration_views: int = 8
     """Board poses in the calibration sequence."""
+    room: bool = True
+    """Walls behind and beside the object, as in a kitchen (``RecorderScene.add_room``)."""
+    clutter: int = 2
+    """Boxes standing on the floor beside the object (with ``room``)."""
 
 
 def plan_recording(
@@ -164,6 +168,8 @@ def _record(
     markers = place_markers(obj, (world_from_1, world_from_2), samples, size, config.markers_per_link)
     scene = RecorderScene(config.rig)
     scene.load(obj, markers, config.dictionary)
+    if config.room:  # its own draws: the rest of the session does not depend on it
+        scene.add_room(vertices, obj.front, obj.lowest_z(), np.random.default_rng([seed, 11]), config.clutter)
     true_extrinsics = relative(world_from_1, world_from_2)
     wrong = config.rig.wrong_extrinsics(rng, true_extrinsics)
     jitter = config.rig.stamp_jitter_ms * 1e6
