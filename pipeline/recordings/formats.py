@@ -10,6 +10,7 @@ is read as far as ``salvage`` reaches instead, and ``Recording.damage`` says wha
 from __future__ import annotations
 
 import re
+import struct
 from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -20,6 +21,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from pipeline.recordings.salvage import (
+    MCAP_MAGIC,
     Damage,
     RawMessage,
     mcap_messages,
@@ -161,7 +163,7 @@ class Recording:
                 reader = AnyReader(self._paths, default_typestore=get_typestore(store))
                 reader.open()
             except Exception as error:  # rosbags raises many kinds for broken bags
-                raise RecordingError(self.path, _reason(error)) from error
+                raise RecordingError(self.path, _reason(error) + _broken_storage(self.path)) from error
             self._reader = reader
         return self._reader
 
@@ -371,6 +373,29 @@ def _storage_files(folder: Path) -> list[Path]:
         return [p for p in listed if p.is_file()] + [p for p in files if p not in listed]
     except Exception:  # missing or broken metadata.yaml: by name
         return files
+
+
+def _broken_storage(path: Path) -> str:
+    """For a bag folder, which storage file inside it looks broken and how ('' if none does):
+    an MCAP file without its end magic, a sqlite3 file shorter than its header's page count."""
+    if not path.is_dir():
+        return ""
+    found = []
+    for file in _storage_files(path):
+        size = file.stat().st_size
+        with file.open("rb") as stream:
+            head = stream.read(100)
+            stream.seek(max(0, size - 8))
+            tail = stream.read(8)
+        if size == 0:
+            found.append(f"{file.name} is empty")
+        elif file.suffix == ".mcap" and tail != MCAP_MAGIC:
+            found.append(f"{file.name} is cut short (no MCAP end magic; {size} bytes)")
+        elif file.suffix == ".db3" and len(head) == 100:
+            pages = struct.unpack_from(">I", head, 28)[0] * (struct.unpack_from(">H", head, 16)[0] or 65536)
+            if size < pages:
+                found.append(f"{file.name} is cut short ({size} of the {pages} bytes its header gives)")
+    return f" ({'; '.join(found)})" if found else ""
 
 
 def _ros2_expectation(path: Path) -> tuple[int | None, float | None]:

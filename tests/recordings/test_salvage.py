@@ -120,3 +120,13 @@ def test_a_recording_salvaged_under_the_share_or_under_strict_is_refused(
         ingest_session(
             _session(damaged), IngestConfig(salvage_min_share=None), tmp_path / "strict", Provenance()
         )
+
+
+@pytest.mark.parametrize("fmt", ["ros2_mcap", "ros2_sqlite3"])
+def test_a_refused_bag_folder_names_the_broken_file_inside_it(
+    fmt: str, originals: dict[str, Path], tmp_path: Path
+) -> None:
+    damaged = damaged_copy(originals[fmt], tmp_path, cut=0.5)
+    with pytest.raises(RecordingError) as caught:
+        list(Recording(damaged).messages())
+    assert f"{storage_file(damaged).name} is cut short" in str(caught.value)
