@@ -4,7 +4,7 @@
 
 Prints throughputs side by side and the ratios; goals: store write and read >= 0.8 of bare
 pyarrow, the PyTorch loader (ShardStream through a DataLoader) >= 0.7 of bare pyarrow read.
-The samples are synthetic (points on a millimetre grid) unless ``--data`` names a sequence
+The samples are synthetic (continuous points) unless ``--data`` names a sequence
 dataset, whose first ``--samples`` training rows are used instead.
 """
 
@@ -40,8 +40,10 @@ def _rows(count: int, points: int) -> list[dict[str, object]]:
         limits=(0.0, 1.0),
     )
     oksm = oksm_to_dict(OKSM("o", "fridge", "procedural", 12, (joint,)))
-    # Points of a smooth surface, quantised like a depth camera: compresses as real clouds do.
-    base = np.round(rng.uniform(-0.5, 0.5, size=(12, points, 3)), 3).astype(np.float32)
+    # Continuous coordinates, as the renders and back-projected depth give (x and y of a pixel
+    # are not on any grid): a millimetre grid let bare pyarrow's dictionary pages shrink
+    # them to a thousand values, which no real cloud allows (reports/timings.md).
+    base = rng.uniform(-0.5, 0.5, size=(12, points, 3)).astype(np.float32)
     return [
         {
             "sample_id": f"s{i:06d}",
