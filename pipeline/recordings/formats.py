@@ -279,12 +279,22 @@ class Recording:
         return {c.topic: _ros2_name(c.msgtype) for c in self._open().connections}
 
     def inventory(self) -> Inventory:
-        """Message counts per topic (reads the whole recording, decoding nothing)."""
+        """Message counts per topic (reads the whole recording, decoding nothing); with
+        ``salvage``, of what the salvage readers reach when the normal reader breaks off."""
+        self.damage = None
+        if self._refused is None:
+            try:
+                if self._use_mcap:
+                    return self._mcap_inventory(Inventory(self.kind))
+                return self._indexed_inventory()
+            except RecordingError as error:
+                if not self.salvage:
+                    raise
+                self._refused = error.problem
+        return self._salvaged_inventory(Inventory(self.kind))
+
+    def _indexed_inventory(self) -> Inventory:
         found = Inventory(self.kind)
-        if self._refused is not None:
-            return self._salvaged_inventory(found)
-        if self._use_mcap:
-            return self._mcap_inventory(found)
         reader = self._open()
         try:
             counts: Counter[str] = Counter()
@@ -324,6 +334,7 @@ class Recording:
         counts: Counter[str] = Counter()
         types: dict[str, str] = {}
         self.damage = Damage(str(self.path), self._refused or "")
+        self.damage.expected_messages, self.damage.expected_seconds = _ros2_expectation(self.path)
         for raw in self._raw_salvaged(self.damage):
             counts[raw.topic] += 1
             types[raw.topic] = _ros2_name(raw.msgtype)
