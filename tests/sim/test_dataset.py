@@ -189,3 +189,28 @@ def test_stage_refuses_bad_params_naming_the_key_before_any_work(tmp_path: Path)
         last = result.stderr.strip().splitlines()[-1]
         assert str(params) in last and key in last and "Traceback" not in result.stderr, result.stderr
         assert not (params.parent / "data").exists() and not (params.parent / ".data.staging").exists()
+
+
+def test_a_killed_render_stage_leaves_the_last_dataset_and_a_rerun_recovers(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    require_sapien()
+    params = _stage_params(tmp_path, partnet_dirs=[], per_category={"microwave": 3, "drawer": 3})
+    data = tmp_path / "data"
+    data.mkdir()
+    (data / "kept.txt").write_text("from the last run")
+    command = [sys.executable, "stages/render_sim.py", "--params", str(params)]
+    stage = subprocess.Popen(command, cwd=REPO, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300
+    while not (tmp_path / ".data.staging").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(2.0)  # some samples rendered into staging
+    stage.send_signal(signal.SIGKILL)
+    stage.wait()
+    assert stage.returncode == -signal.SIGKILL
+    assert [p.name for p in data.iterdir()] == ["kept.txt"]  # the last dataset, untouched
+    rerun = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
+    assert rerun.returncode == 0, rerun.stderr[-2000:]
+    assert open_dataset(data).info.samples == 6  # type: ignore[union-attr]
+    assert not (tmp_path / ".data.staging").exists() and not (tmp_path / ".data.old").exists()
