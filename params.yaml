@@ -124,7 +124,8 @@ train:
   # Pokenet and its baselines on the simulated shards (one DVC stage per model).
   models: [pokenet, gru, screwnet]  # gru: Pokenet with a GRU for the transformer; screwnet: ScrewNet for 3 joints
   data: data/shards/sim        # train split to learn, val split to pick the best epoch
-  epochs: 84                   # 5376 steps of 16 over the 1011 training samples (288 procedural, 723 PartNet)
+  epochs: 76                   # 4864 steps of 16 over the 1011 training samples (288 procedural, 723 PartNet):
+                               #   as many as the 25-minute budget on 2 cores leaves
   batch_size: 16
   encoder: [64, 64, 128]       # widths of the per-point MLP's layers (the last is the frame feature's), every model:
                                #   the per-point MLP is most of a training step (reports/experiments.md)
@@ -214,7 +215,7 @@ plan:
   # Execution of predicted and true OKSMs by the paper's robot (Sawyer) in SAPIEN.
   data: data/shards/sim        # its test split's objects, rebuilt as rendered (PartNet ones at their size)
   model: models/sim/pokenet/model.pt
-  per_category: 3              # procedural test objects per category (first by sample id)
+  per_category: 2              # procedural test objects per category (first by sample id)
   partnet_per_category: 2      # PartNet-Mobility test objects per category (seen and unseen), one sample each
   draws: 2                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
   mirror: true                 # each also seen mirrored, as evaluate.mirror
