@@ -10,7 +10,6 @@ is read as far as ``salvage`` reaches instead, and ``Recording.damage`` says wha
 from __future__ import annotations
 
 import re
-import struct
 from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -18,23 +17,14 @@ from pathlib import Path
 from typing import Any
 
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys import Stores, get_typestore
 
-from pipeline.recordings.salvage import (
-    MCAP_MAGIC,
-    Damage,
-    RawMessage,
-    mcap_messages,
-    ros1_messages,
-    sqlite3_messages,
-)
-
-#: ROS 2 message types under the names this package uses (ROS 1 names are mapped to them).
-ROS1_TO_ROS2 = {
-    "sensor_msgs/Image": "sensor_msgs/msg/Image",
-    "sensor_msgs/CameraInfo": "sensor_msgs/msg/CameraInfo",
-    "tf2_msgs/TFMessage": "tf2_msgs/msg/TFMessage",
-}
+from pipeline.recordings.bag_folders import broken_storage, ros2_expectation, storage_files
+from pipeline.recordings.damage import Damage, RawMessage
+from pipeline.recordings.salvage import SalvageDecoder, ros1_messages
+from pipeline.recordings.salvage_mcap import mcap_messages
+from pipeline.recordings.salvage_sqlite3 import sqlite3_messages
+from pipeline.recordings.topic_names import ros2_name
 
 
 class RecordingError(RuntimeError):
@@ -163,7 +153,7 @@ class Recording:
                 reader = AnyReader(self._paths, default_typestore=get_typestore(store))
                 reader.open()
             except Exception as error:  # rosbags raises many kinds for broken bags
-                raise RecordingError(self.path, _reason(error) + _broken_storage(self.path)) from error
+                raise RecordingError(self.path, _reason(error) + broken_storage(self.path)) from error
             self._reader = reader
         return self._reader
 
@@ -204,7 +194,7 @@ class Recording:
             connections = [c for c in reader.connections if topics is None or c.topic in topics]
             for connection, timestamp, raw in reader.messages(connections=connections):
                 data = reader.deserialize(raw, connection.msgtype)
-                yield Message(connection.topic, _ros2_name(connection.msgtype), timestamp, data)
+                yield Message(connection.topic, ros2_name(connection.msgtype), timestamp, data)
         except Exception as error:  # rosbags raises many kinds for broken bags
             raise RecordingError(self.path, _reason(error)) from error
 
@@ -213,16 +203,16 @@ class Recording:
     ) -> Iterator[Message]:
         """Decoded messages as far as the salvage readers reach, in file order, but ``seen``."""
         damage = Damage(str(self.path), problem)
-        damage.expected_messages, damage.expected_seconds = _ros2_expectation(self.path)
+        damage.expected_messages, damage.expected_seconds = ros2_expectation(self.path)
         damage.expected_messages = damage.expected_messages or expected
         self.damage = damage
-        decoder = _Decoder()
+        decoder = SalvageDecoder()
         for raw in self._raw_salvaged(damage):
             if (topics is not None and raw.topic not in topics) or (raw.topic, raw.log_time_ns) in seen:
                 continue
             data = decoder.decode(raw)
             if data is not None:
-                yield Message(raw.topic, _ros2_name(raw.msgtype), raw.log_time_ns, data)
+                yield Message(raw.topic, ros2_name(raw.msgtype), raw.log_time_ns, data)
         if damage.kept_messages == 0 and not seen:
             raise RecordingError(self.path, f"{damage.problem}; no message could be salvaged")
 
@@ -230,7 +220,7 @@ class Recording:
         if self.kind == "ros1":
             yield from ros1_messages(self.path, damage)
             return
-        files = [self.path] if self.path.is_file() else _storage_files(self.path)
+        files = [self.path] if self.path.is_file() else storage_files(self.path)
         for file in files:
             yield from (mcap_messages if file.suffix == ".mcap" else sqlite3_messages)(file, damage)
 
@@ -256,7 +246,7 @@ class Recording:
                         decoders[schema.id] = decoder
                     yield Message(
                         channel.topic,
-                        _ros2_name(schema.name),
+                        ros2_name(schema.name),
                         message.log_time,
                         decoders[schema.id](message.data),
                     )
@@ -270,13 +260,13 @@ class Recording:
             found: dict[str, str] = {}
             damage = Damage(str(self.path), self._refused)
             for raw in self._raw_salvaged(damage):
-                found.setdefault(raw.topic, _ros2_name(raw.msgtype))
+                found.setdefault(raw.topic, ros2_name(raw.msgtype))
             if not found:
                 raise RecordingError(self.path, f"{damage.problem}; no message could be salvaged")
             return found
         if self._use_mcap:
             return {topic: kind for topic, (kind, _) in self.inventory().topics.items()}
-        return {c.topic: _ros2_name(c.msgtype) for c in self._open().connections}
+        return {c.topic: ros2_name(c.msgtype) for c in self._open().connections}
 
     def inventory(self) -> Inventory:
         """Message counts per topic (reads the whole recording, decoding nothing); with
@@ -301,10 +291,10 @@ class Recording:
             types = {}
             for connection, timestamp, _ in reader.messages():
                 counts[connection.topic] += 1
-                types[connection.topic] = _ros2_name(connection.msgtype)
+                types[connection.topic] = ros2_name(connection.msgtype)
                 _extend(found.spans, connection.topic, int(timestamp))
             for connection in reader.connections:
-                types.setdefault(connection.topic, _ros2_name(connection.msgtype))
+                types.setdefault(connection.topic, ros2_name(connection.msgtype))
             found.topics = {topic: (types[topic], counts[topic]) for topic in sorted(types)}
         except Exception as error:  # rosbags raises many kinds for broken bags
             raise RecordingError(self.path, _reason(error)) from error
@@ -320,7 +310,7 @@ class Recording:
                 for schema, channel, message in NonSeekingReader(stream, validate_crcs=True).iter_messages():
                     counts[channel.topic] += 1
                     _extend(found.spans, channel.topic, int(message.log_time))
-                    types[channel.topic] = _ros2_name(schema.name) if schema else ""
+                    types[channel.topic] = ros2_name(schema.name) if schema else ""
                     if channel.message_encoding not in ("cdr", "ros1"):
                         found.undecodable[channel.topic] = (
                             f"message encoding {channel.message_encoding!r} is not ROS"
@@ -334,10 +324,10 @@ class Recording:
         counts: Counter[str] = Counter()
         types: dict[str, str] = {}
         self.damage = Damage(str(self.path), self._refused or "")
-        self.damage.expected_messages, self.damage.expected_seconds = _ros2_expectation(self.path)
+        self.damage.expected_messages, self.damage.expected_seconds = ros2_expectation(self.path)
         for raw in self._raw_salvaged(self.damage):
             counts[raw.topic] += 1
-            types[raw.topic] = _ros2_name(raw.msgtype)
+            types[raw.topic] = ros2_name(raw.msgtype)
             _extend(found.spans, raw.topic, raw.log_time_ns)
             if raw.encoding not in ("cdr", "ros1"):
                 found.undecodable[raw.topic] = f"message encoding {raw.encoding!r} is not ROS"
@@ -345,91 +335,9 @@ class Recording:
         return found
 
 
-class _Decoder:
-    """Salvaged messages decoded with rosbags, their types registered from the definitions the
-    recording carries where the bundled ROS 1 Noetic / ROS 2 Humble stores lack them."""
-
-    def __init__(self) -> None:
-        self.stores = {"ros1": get_typestore(Stores.ROS1_NOETIC), "cdr": get_typestore(Stores.ROS2_HUMBLE)}
-
-    def decode(self, raw: RawMessage) -> Any | None:
-        """The message, or None when its encoding or type cannot be decoded."""
-        store = self.stores.get(raw.encoding)
-        if store is None:
-            return None
-        name = _ros2_name(raw.msgtype)
-        if name not in store.types:
-            if not raw.definition:
-                return None
-            try:
-                store.register(get_types_from_msg(raw.definition, name))
-            except Exception:  # a definition rosbags cannot parse: its messages are skipped
-                return None
-        try:
-            if raw.encoding == "ros1":
-                return store.deserialize_ros1(raw.data, name)
-            return store.deserialize_cdr(raw.data, name)
-        except Exception:  # a cut or garbled payload
-            return None
-
-
-def _storage_files(folder: Path) -> list[Path]:
-    """A ROS 2 bag folder's storage files, in the order metadata.yaml lists them (else by name)."""
-    files = sorted(p for p in folder.iterdir() if p.suffix in (".mcap", ".db3"))
-    try:
-        import yaml
-
-        info = yaml.safe_load((folder / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-        listed = [folder / name for name in info["relative_file_paths"]]
-        return [p for p in listed if p.is_file()] + [p for p in files if p not in listed]
-    except Exception:  # missing or broken metadata.yaml: by name
-        return files
-
-
-def _broken_storage(path: Path) -> str:
-    """For a bag folder, which storage file inside it looks broken and how ('' if none does):
-    an MCAP file without its end magic, a sqlite3 file shorter than its header's page count."""
-    if not path.is_dir():
-        return ""
-    found = []
-    for file in _storage_files(path):
-        size = file.stat().st_size
-        with file.open("rb") as stream:
-            head = stream.read(100)
-            stream.seek(max(0, size - 8))
-            tail = stream.read(8)
-        if size == 0:
-            found.append(f"{file.name} is empty")
-        elif file.suffix == ".mcap" and tail != MCAP_MAGIC:
-            found.append(f"{file.name} is cut short (no MCAP end magic; {size} bytes)")
-        elif file.suffix == ".db3" and len(head) == 100:
-            pages = struct.unpack_from(">I", head, 28)[0] * (struct.unpack_from(">H", head, 16)[0] or 65536)
-            if size < pages:
-                found.append(f"{file.name} is cut short ({size} of the {pages} bytes its header gives)")
-    return f" ({'; '.join(found)})" if found else ""
-
-
-def _ros2_expectation(path: Path) -> tuple[int | None, float | None]:
-    """Message count and duration (s) a ROS 2 bag folder's metadata.yaml gives, if it does."""
-    try:
-        import yaml
-
-        info = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-        return int(info["message_count"]), float(info["duration"]["nanoseconds"]) / 1e9
-    except Exception:
-        return None, None
-
-
 def _extend(spans: dict[str, tuple[int, int]], topic: str, time_ns: int) -> None:
     start, end = spans.get(topic, (time_ns, time_ns))
     spans[topic] = (min(start, time_ns), max(end, time_ns))
-
-
-def _ros2_name(msgtype: str) -> str:
-    if msgtype in ROS1_TO_ROS2:
-        return ROS1_TO_ROS2[msgtype]
-    parts = msgtype.split("/")
-    return f"{parts[0]}/msg/{parts[1]}" if len(parts) == 2 else msgtype
 
 
 def _reason(error: BaseException) -> str:
