@@ -39,7 +39,7 @@ stages:
       - pipeline/schemas
       - pipeline/splits.py
       - pipeline/stage.py
-      - pipeline/workers.py
+      - pipeline/workers
       - pipeline/clouds
       - pipeline/geometry
       - pipeline/oksm
@@ -68,7 +68,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
-      - pipeline/workers.py
+      - pipeline/workers
       - pipeline/calibration
       - pipeline/geometry
       - pipeline/oksm
@@ -93,6 +93,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/workers
       - pipeline/geometry
       - pipeline/oksm
       - pipeline/recordings
@@ -118,6 +119,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/workers
       - pipeline/calibration
       - pipeline/clouds
       - pipeline/fitting
@@ -194,7 +196,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
-      - pipeline/workers.py
+      - pipeline/workers
       - pipeline/geometry
       - pipeline/networks
       - pipeline/shards
@@ -217,7 +219,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
-      - pipeline/workers.py
+      - pipeline/workers
       - pipeline/geometry
       - pipeline/networks
       - pipeline/shards
@@ -276,7 +278,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
-      - pipeline/workers.py
+      - pipeline/workers
       - pipeline/clouds
       - pipeline/geometry
       - pipeline/networks

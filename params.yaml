@@ -3,6 +3,14 @@
 realdata: ../shared/realdata   # the real data (PartNet-Mobility, tracks, robots): the only place naming it;
                                #   the paths into it below are relative to it
 
+executor:
+  # Where the fan-outs run (render, record, ground truth, planning, trainings). The outputs
+  # do not depend on it, so no stage lists it: after a change, `dvc repro -f STAGE` reruns one.
+  kind: processes              # processes: spawned on this machine; ray: Ray actors (pip install .[ray])
+  address: null                # ray: null starts a local Ray; else the cluster (auto, ray://head:10001)
+  workers: null                # ray: actors at once (null: the stage's workers, or the cluster's CPUs)
+  retries: 2                   # ray: runs again an item whose worker died
+
 fit_tracks:
   # Sturm's recorded tracks of real doors and drawers (TUM articulation stack); the
   # folder names give the joint class. Under `realdata`.
@@ -94,6 +102,7 @@ ingest:
   strict: false                # true: a refused session fails the stage, and a damaged recording is refused
   salvage_min_share: 0.5       # a damaged recording (cut, a chunk failing its CRC) is read as far as it can be and
                                #   kept when this share of it was: its frames until the damage are a true record
+  workers: 2                   # sessions at once (the frame tables do not depend on it)
   compression: {default: lz4, rgb: none}  # Parquet codecs of the frame tables: one (lz4, zstd, snappy, none)
                                #   or one per column; the colour images raw: lz4 saves little on them and paces the write
   output: data/frames
@@ -105,6 +114,7 @@ groundtruth:
   sigma_rotation_deg: 1.5
   output: data/groundtruth
   pictures: plots/groundtruth  # a PNG per session: markers and axes on camera 1, states over time
+  workers: 2                   # sessions at once (the results do not depend on it)
 
 score_groundtruth:
   groundtruth: data/groundtruth

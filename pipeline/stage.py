@@ -44,6 +44,11 @@ class Stage:
         return validate_block(self.block(name), definition, name, self.args.params)
 
 
+def log_as_a_stage() -> None:
+    """Log at INFO with the logger's name, as every stage does (also a worker's initializer)."""
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+
+
 def open_stage(
     block: str,
     description: str | None,
@@ -60,5 +65,5 @@ def open_stage(
     if add_arguments is not None:
         add_arguments(parser)
     args = parser.parse_args()
-    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s")
+    log_as_a_stage()
     return Stage(block, load_params(args.params, block), args)

@@ -73,7 +73,7 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   .venv/bin/python -m pip install -q --upgrade pip
   # torch first and pinned: the CPU wheel. An unpinned torch pulls a multi-GB CUDA build.
   .venv/bin/python -m pip install -q torch==2.13.0
-  .venv/bin/python -m pip install -q -c scripts/constraints.txt -e ".[dev,loaders]"
+  .venv/bin/python -m pip install -q -c scripts/constraints.txt -e ".[dev,loaders,ray,s3]"
   # sapien drags in opencv-python (GUI), whose cv2 overwrites the headless one: put it back.
   .venv/bin/python -m pip install -q --force-reinstall --no-deps -c scripts/constraints.txt opencv-python-headless
   echo "$want" > "$stamp"

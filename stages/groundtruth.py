@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 
 from pipeline.fitting import FitConfig
@@ -17,18 +18,40 @@ from pipeline.groundtruth.groundtruth_params import GroundtruthParams
 from pipeline.groundtruth.session import session_ground_truth
 from pipeline.io import atomic_write_text, staged_folder
 from pipeline.recordings.formats import RecordingError
-from pipeline.stage import open_stage
+from pipeline.stage import log_as_a_stage, open_stage
+from pipeline.workers import fan_out
+from pipeline.workers.executor import read_executor
 
 log = logging.getLogger("groundtruth")
 
 
 def main() -> None:
-    params = open_stage("groundtruth", __doc__).typed(GroundtruthParams)
+    stage = open_stage("groundtruth", __doc__)
+    params = stage.typed(GroundtruthParams)
     config = params.fit_config()
     frames = Path(params.frames)
+    executor = read_executor(stage.args.params)
     with staged_folder(params.output) as output, staged_folder(params.pictures) as pictures:
-        for root in sorted(p.parent for p in frames.glob("*/rig.json")):
-            session(root, config, output, pictures)
+        roots = sorted(p.parent for p in frames.glob("*/rig.json"))
+        jobs = [SessionJob(root, config, output, pictures) for root in roots]
+        for _ in fan_out(session_job, jobs, params.workers, log_as_a_stage, (), executor):
+            pass
+
+
+@dataclass(frozen=True)
+class SessionJob:
+    """One session's ground truth to find, as a worker gets it."""
+
+    root: Path
+    config: FitConfig
+    output: Path
+    pictures: Path
+
+
+def session_job(job: SessionJob) -> str:
+    """``session`` of a job (in a worker); the session's name."""
+    session(job.root, job.config, job.output, job.pictures)
+    return job.root.name
 
 
 def session(root: Path, config: FitConfig, output: Path, pictures: Path) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import logging
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +29,9 @@ from pipeline.recordings.session_folders import Session, find_sessions
 from pipeline.scoring import write_metrics
 from pipeline.shards.codecs import Compression
 from pipeline.shards.provenance import Provenance
-from pipeline.stage import open_stage
+from pipeline.stage import log_as_a_stage, open_stage
+from pipeline.workers import fan_out
+from pipeline.workers.executor import read_executor
 
 log = logging.getLogger("ingest")
 
@@ -43,10 +46,11 @@ def main() -> None:
         raise SystemExit(f"ingest: {error}") from None
     if not sessions:
         raise SystemExit(f"ingest: no session (a folder holding rig.json) under {', '.join(typed.folders)}")
+    executor = read_executor(stage.args.params)
     with staged_folder(typed.output) as output:
-        report = {
-            session.name: ingest_one(session, config, output, params, compression) for session in sessions
-        }
+        jobs = [IngestJob(session, config, output, params, compression) for session in sessions]
+        results = fan_out(ingest_job, jobs, typed.workers, log_as_a_stage, (), executor)
+        report = {session.name: result for session, result in zip(sessions, results, strict=True)}
         (output / "report.json").write_text(json.dumps(report, indent=2, default=str) + "\n")
         refused = {name: r["error"] for name, r in report.items() if "error" in r}
         if refused and (typed.strict or len(refused) == len(report)):
@@ -74,6 +78,22 @@ def main() -> None:
 def _damages(report: dict[str, Any]) -> list[dict[str, Any]]:
     """What the damaged recordings of a session's report kept and lost."""
     return [r["damage"] for r in report["recordings"].values() if r.get("damage")]
+
+
+@dataclass(frozen=True)
+class IngestJob:
+    """One session to ingest, as a worker gets it."""
+
+    session: Session
+    config: IngestConfig
+    output: Path
+    params: dict[str, Any]
+    compression: Compression
+
+
+def ingest_job(job: IngestJob) -> dict[str, Any]:
+    """``ingest_one`` of a job (in a worker)."""
+    return ingest_one(job.session, job.config, job.output, job.params, job.compression)
 
 
 def ingest_one(

@@ -30,6 +30,7 @@ from pipeline.shards.reader import open_dataset
 from pipeline.stage import open_stage
 from pipeline.training.loop import load_checkpoint
 from pipeline.training.model_card import trained_points
+from pipeline.workers.executor import read_executor
 
 log = logging.getLogger("plan")
 COLUMNS = [
@@ -104,7 +105,7 @@ def main() -> None:
     )
     workers = params.workers
     log.info("%d objects, each run with its predicted and its true OKSM, %d at a time", len(rows), workers)
-    trials = run_trials(rows, predicted, config, workers)
+    trials = run_trials(rows, predicted, config, workers, read_executor(stage.args.params))
     summary = summarise_sources(trials)
     with staged_folder(params.pictures) as pictures:
         for trial in trials:

@@ -17,20 +17,24 @@ from pipeline.simrig.record_params import RecordParams
 from pipeline.simrig.session_jobs import record_sessions, session_jobs
 from pipeline.simrig.session_recorder import RecorderConfig
 from pipeline.stage import open_stage
+from pipeline.workers.executor import ExecutorParams, read_executor
 
 log = logging.getLogger("record")
 
 
 def main() -> None:
-    params = open_stage("record", __doc__).typed(RecordParams)
+    stage = open_stage("record", __doc__)
+    params = stage.typed(RecordParams)
     config = RecorderConfig(
         rig=params.rig(), calibration_views=params.calibration_views, room=params.room, clutter=params.clutter
     )
     with staged_folder(params.output) as output, staged_folder(params.truth) as truth:
-        record(params, config, output, truth)
+        record(params, config, output, truth, read_executor(stage.args.params))
 
 
-def record(params: RecordParams, config: RecorderConfig, output: Path, truth: Path) -> None:
+def record(
+    params: RecordParams, config: RecorderConfig, output: Path, truth: Path, executor: ExecutorParams
+) -> None:
     """Every session into ``output`` (logs and rig.json) and ``truth`` (the recorder's truth)."""
     jobs = session_jobs(
         params.categories,
@@ -43,7 +47,7 @@ def record(params: RecordParams, config: RecorderConfig, output: Path, truth: Pa
     )
     workers = params.workers
     log.info("recording %d sessions with %d worker(s)", len(jobs), workers)
-    summaries = record_sessions(jobs, workers)
+    summaries = record_sessions(jobs, workers, executor)
     for summary in tqdm(summaries, total=len(jobs), desc="record", unit="session"):
         log.info(
             "%s: %d frames, %d markers of %.0f mm",

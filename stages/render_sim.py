@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import logging
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +21,7 @@ from pipeline.sim.object_split import stratification_faults
 from pipeline.sim.render_params import RenderSimParams
 from pipeline.sim.sample_pictures import plot_sample
 from pipeline.stage import open_stage
+from pipeline.workers.executor import read_executor
 
 log = logging.getLogger("render_sim")
 
@@ -45,7 +47,7 @@ def split_rule(params: RenderSimParams, objects: dict[str, dict[str, str]]) -> s
 def main() -> None:
     stage = open_stage("render_sim", __doc__)
     params, typed = stage.params, stage.typed(RenderSimParams)
-    config = typed.dataset_config(stage.realdata)
+    config = replace(typed.dataset_config(stage.realdata), executor=read_executor(stage.args.params))
     folders = partnet.find_objects(list(config.partnet_dirs))
     log.info("%d PartNet-Mobility object(s) under %s", len(folders), ", ".join(config.partnet_dirs) or "-")
     provenance = Provenance.collect(inputs=folders, params=params)

@@ -11,7 +11,9 @@ import pytest
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.oksm import OKSM, Joint
 from pipeline.params import realdata_root
+from pipeline.workers.ray_actors import set_local_environment
 
+set_local_environment()  # before any test imports Ray: a local Ray stays on loopback
 REPO = Path(__file__).resolve().parents[1]
 REALDATA = REPO / realdata_root(REPO / "params.yaml")
 

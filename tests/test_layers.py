@@ -10,6 +10,7 @@ from tests.conftest import REPO
 
 #: Lowest first; the top-level modules (io, params, splits, ...) sit under every room.
 LAYERS = (
+    "workers",
     "shards",
     "oksm",
     "geometry",
@@ -26,7 +27,7 @@ LAYERS = (
     "evaluation",
     "planning",
 )
-BASE = ("io", "kernels", "params", "splits", "workers", "stage")
+BASE = ("io", "kernels", "params", "splits", "stage")
 
 
 def room_imports(root: Path) -> dict[str, set[str]]:

@@ -20,9 +20,11 @@ from pipeline.recordings.ingest_params import IngestParams
 from pipeline.sim.render_params import RenderSimParams
 from pipeline.simrig.record_params import RecordParams
 from pipeline.training.train_params import FinetuneParams, TrainParams
+from pipeline.workers.executor import ExecutorParams
 from tests.conftest import REALDATA, REPO
 
 DEFINITIONS: dict[str, type] = {
+    "executor": ExecutorParams,
     "fit_tracks": FitTracksParams,
     "render_sim": RenderSimParams,
     "record": RecordParams,
@@ -39,6 +41,7 @@ DEFINITIONS: dict[str, type] = {
 
 #: Per block, a value of the wrong kind and the key the error must name.
 BAD_VALUES: dict[str, tuple[str, object]] = {
+    "executor": ("kind", "spark"),
     "fit_tracks": ("outlier_ratio", 1.5),
     "render_sim": ("frames", "twelve"),
     "record": ("formats", ["ros1", "rosbag9"]),

@@ -28,6 +28,8 @@ class GroundtruthParams:
     """Noise floor of the joint fits on marker poses, metres."""
     sigma_rotation_deg: Positive = 1.5
     """Orientation noise floor of those fits, degrees."""
+    workers: Annotated[int, Field(gt=0)] = 2
+    """Sessions worked on at once (the results do not depend on it)."""
 
     def fit_config(self) -> FitConfig:
         """How each part's marker track is fitted."""

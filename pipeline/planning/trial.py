@@ -26,7 +26,7 @@ from pipeline.planning.paths import PathConfig, transform_oksm
 from pipeline.planning.robot import RobotConfig
 from pipeline.sim.objects import SimObject
 from pipeline.sim.sample import SampleTask, build_object
-from pipeline.workers import spawn_map
+from pipeline.workers import PROCESSES, ExecutorParams, fan_out
 
 log = logging.getLogger(__name__)
 #: The plans each object is executed with.
@@ -137,11 +137,15 @@ def _object_trials(job: _ObjectJob) -> list[Trial]:
 
 
 def run_trials(
-    rows: Iterable[dict[str, Any]], predicted: dict[str, OKSM], config: TrialConfig, workers: int = 1
+    rows: Iterable[dict[str, Any]],
+    predicted: dict[str, OKSM],
+    config: TrialConfig,
+    workers: int = 1,
+    executor: ExecutorParams = PROCESSES,
 ) -> list[Trial]:
     """Execute ``predicted[sample_id]`` (camera frame) and each row's true OKSM on the row's
     object (rebuilt from its category and seed, a PartNet one from its ``folder`` too),
-    ``workers`` objects at a time (each execution builds its own scene, so the outcomes do not
+    ``workers`` objects at a time on ``executor`` (each execution builds its own scene, so the outcomes do not
     depend on ``workers``); the grasps are the true handles the demonstration held."""
     jobs, pictured = [], set()
     for row in rows:
@@ -154,7 +158,7 @@ def run_trials(
         kept = {name: row.get(name, "") for name in JOB_COLUMNS}  # not the clouds: workers rebuild it
         jobs.append(_ObjectJob(kept, predicted[row["sample_id"]], config, pictures))
     trials: list[Trial] = []
-    for found in spawn_map(_object_trials, jobs, workers):
+    for found in fan_out(_object_trials, jobs, workers, executor=executor):
         for trial in found:
             log.info(
                 "%s %s: %s (%s)",

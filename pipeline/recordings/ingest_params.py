@@ -42,6 +42,8 @@ class IngestParams:
     says it held, else of the file's bytes (a plain MCAP file cut short cannot tell)."""
     compression: Annotated[str | dict[str, str], AfterValidator(_codecs)] = "lz4"
     """Parquet codec of the frame tables: one (lz4, zstd, snappy, none) or one per column."""
+    workers: Annotated[int, Field(gt=0)] = 2
+    """Sessions ingested at once (the frame tables do not depend on it)."""
 
     def config(self) -> IngestConfig:
         """How each recording is read."""

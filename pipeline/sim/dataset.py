@@ -26,7 +26,7 @@ from pipeline.sim.procedural import CATEGORIES
 from pipeline.sim.render import Renderer, make_renderer, resolve_backend
 from pipeline.sim.sample import SampleSettings, SampleTask, Timings, render_sample
 from pipeline.splits import split_counts
-from pipeline.workers import spawn_map
+from pipeline.workers import PROCESSES, ExecutorParams, fan_out
 
 log = logging.getLogger(__name__)
 
@@ -60,7 +60,9 @@ class SimDatasetConfig:
     backend: str = "auto"
     """``auto``, ``sapien`` or ``open3d``."""
     workers: int = 2
-    """Worker processes (1: render in this process)."""
+    """Workers (1 with ``processes``: render in this process)."""
+    executor: ExecutorParams = PROCESSES
+    """Where the workers run."""
     max_failure_ratio: float = 0.05
     """Largest share of samples allowed to fail before the run fails."""
     settings: SampleSettings = field(default_factory=SampleSettings)
@@ -164,6 +166,7 @@ def _init_worker(backend: str, settings: SampleSettings, root: str) -> None:
     logging.basicConfig(level=logging.WARNING)
     _worker["renderer"] = make_renderer(backend)
     _worker["settings"] = settings
+    Path(root).mkdir(parents=True, exist_ok=True)  # a Ray worker on another machine makes its own
     _worker["workdir"] = Path(tempfile.mkdtemp(dir=root))  # this worker's generated URDFs
 
 
@@ -180,7 +183,9 @@ def render_tasks(tasks: Sequence[SampleTask], config: SimDatasetConfig, backend:
     """Outcomes of ``tasks`` in plan order, rendered by ``config.workers`` processes; the
     workers' generated files live in one temporary folder this process removes at the end."""
     with tempfile.TemporaryDirectory(prefix="oksm-sim-") as root:
-        yield from spawn_map(_run_task, tasks, config.workers, _init_worker, (backend, config.settings, root))
+        yield from fan_out(
+            _run_task, tasks, config.workers, _init_worker, (backend, config.settings, root), config.executor
+        )
 
 
 @dataclass

@@ -14,7 +14,7 @@ from typing import Any
 
 from pipeline.sim import procedural
 from pipeline.simrig.session_recorder import RecorderConfig, record_session
-from pipeline.workers import spawn_map
+from pipeline.workers import PROCESSES, ExecutorParams, fan_out
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,9 @@ def _record(job: SessionJob) -> dict[str, Any]:
         raise RuntimeError(f"session {job.folder.name}: {type(error).__name__}: {error}") from error
 
 
-def record_sessions(jobs: Sequence[SessionJob], workers: int) -> Iterator[dict[str, Any]]:
-    """Record every job with ``workers`` processes; yields each session's summary in job order.
+def record_sessions(
+    jobs: Sequence[SessionJob], workers: int, executor: ExecutorParams = PROCESSES
+) -> Iterator[dict[str, Any]]:
+    """Record every job with ``workers`` workers of ``executor``; yields each session's summary in job order.
     A session that fails raises a RuntimeError naming it and its error."""
-    yield from spawn_map(_record, jobs, workers)
+    yield from fan_out(_record, jobs, workers, executor=executor)

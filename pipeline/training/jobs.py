@@ -18,10 +18,11 @@ import torch
 from torch import nn
 
 from pipeline.networks.architectures import build_model
+from pipeline.training.distributed import ALONE, Ranks
 from pipeline.training.loop import device, load_checkpoint, save_checkpoint, train
 from pipeline.training.model_card import data_hashes, model_card, write_card
 from pipeline.training.train_params import Recipe, TrainParams
-from pipeline.workers import spawn_map
+from pipeline.workers import PROCESSES, ExecutorParams, fan_out
 
 log = logging.getLogger(__name__)
 
@@ -42,9 +43,11 @@ def run(
     output: Path,
     live_dir: Path,
     position: int = 0,
+    ranks: Ranks = ALONE,
 ) -> None:
     """Train (from ``init``'s weights when given), save the checkpoint and its card; the
-    progress bar goes on line ``position`` (one line per model trained at once)."""
+    progress bar goes on line ``position`` (one line per model trained at once). Over several
+    ``ranks``, only the leader logs and saves."""
     from dvclive.live import Live
     from scmrepo.exceptions import SCMError
 
@@ -58,17 +61,19 @@ def run(
     else:
         raise ValueError("a model trained from scratch needs a train block (TrainParams)")
     start = time.perf_counter()
+    if not ranks.leader:
+        train(model, config, params.data, params.data, None, output.name, position, ranks)
+        return
     try:
         live = Live(str(live_dir), dvcyaml=None, save_dvc_exp=False, report=None)
     except SCMError as error:  # dvclive reads the git revision, which an empty repository lacks
         raise RuntimeError(f"dvclive cannot log to {live_dir}: {error}; make a first git commit") from error
     with live:
-        model, result = train(
-            model, config, params.data, params.data, live, label=output.name, position=position
-        )
+        model, result = train(model, config, params.data, params.data, live, output.name, position, ranks)
     result.update(
         seconds=time.perf_counter() - start,
         device=device(),
+        ranks=ranks.world,
         parameters=sum(p.numel() for p in model.parameters()),
     )
     data = {"train": params.data, "init": init, "hashes": data_hashes(params.data)}
@@ -119,9 +124,11 @@ def _run_job(job: TrainingJob) -> str:
     return job.kind
 
 
-def run_jobs(jobs: Sequence[TrainingJob], workers: int, threads: int) -> None:
+def run_jobs(
+    jobs: Sequence[TrainingJob], workers: int, threads: int, executor: ExecutorParams = PROCESSES
+) -> None:
     """Train every job, ``workers`` at a time in spawned processes (in this one when
     ``workers`` is 1), each with ``threads`` torch threads. The weights do not depend on
     ``workers``: each job seeds itself and the thread count is fixed."""
-    for kind in spawn_map(_run_job, jobs, workers, set_threads, (threads,)):
+    for kind in fan_out(_run_job, jobs, workers, set_threads, (threads,), executor):
         log.info("%s: trained", kind)

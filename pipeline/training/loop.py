@@ -26,6 +26,7 @@ from pipeline.networks.targets import BATCH_COLUMNS, Batch, make_batch, take_poi
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.torch_dataset import ShardStream
+from pipeline.training.distributed import ALONE, Ranks, mean_over_ranks, per_rank_batch, wrap
 
 log = logging.getLogger(__name__)
 
@@ -72,10 +73,16 @@ def device() -> torch.device:
 
 
 def batches(
-    root: str | Path, split: str, batch_size: int, shuffle: bool, seed: int, cache_mb: float = 0.0
+    root: str | Path,
+    split: str,
+    batch_size: int,
+    shuffle: bool,
+    seed: int,
+    cache_mb: float = 0.0,
+    ranks: Ranks = ALONE,
 ) -> ShardStream:
     """A stream of ``Batch`` objects from a split of a sequence dataset (``cache_mb``: see
-    ``TrainConfig``)."""
+    ``TrainConfig``), the row groups of ``ranks``."""
     return ShardStream(
         open_dataset(root, split),
         columns=BATCH_COLUMNS,
@@ -84,6 +91,8 @@ def batches(
         seed=seed,
         transform=make_batch,  # type: ignore[arg-type]
         cache_bytes=int(cache_mb * 1e6),
+        rank=ranks.rank,
+        world=ranks.world,
     )
 
 
@@ -135,17 +144,22 @@ def train(
     live: Any | None = None,
     label: str = "train",
     position: int = 0,
+    ranks: Ranks = ALONE,
 ) -> tuple[nn.Module, dict[str, Any]]:
     """Train ``model`` on ``train_root``'s train split; returns the model that did best on the
     val split (on the training loss where there is no val split) and its history. Seeds the
     shuffle, augmentations and dropout; seed ``torch`` before building ``model`` for its
     initial weights to repeat too (``job.run`` does). The progress bar is labelled ``label``
-    and drawn on line ``position``."""
-    torch.manual_seed(config.seed)
+    and drawn on line ``position``. Over several ``ranks`` (``distributed``), each takes its
+    share of every batch; the leader alone validates, logs to ``live`` and draws the bar."""
+    seed = config.seed + (ranks.rank or 0)  # each rank its own dropout and augmentations
+    torch.manual_seed(seed)
     torch.use_deterministic_algorithms(True, warn_only=True)
     model.to(device())
-    train_stream = batches(train_root, "train", config.batch_size, True, config.seed, config.cache_mb)
-    val_stream = _split_or_none(val_root, "val", config.batch_size, config.cache_mb)
+    share = per_rank_batch(config.batch_size, ranks)
+    train_stream = batches(train_root, "train", share, True, config.seed, config.cache_mb, ranks)
+    val_stream = _split_or_none(val_root if ranks.leader else None, "val", config.batch_size, config.cache_mb)
+    stepped = wrap(model, ranks)
     steps = max(1, config.epochs * len(train_stream))
     optimiser = torch.optim.AdamW(
         model.parameters(), lr=config.learning_rate, weight_decay=config.weight_decay
@@ -169,10 +183,12 @@ def train(
         else None
     )
     kept = model if averaged is None else averaged.module
-    generator = torch.Generator().manual_seed(config.seed)
+    generator = torch.Generator().manual_seed(seed)
     best: tuple[float, dict[str, Any]] = (math.inf, {})
     history: list[dict[str, float]] = []
-    progress = tqdm(total=steps, desc=label, unit="step", mininterval=2.0, position=position)
+    progress = tqdm(
+        total=steps, desc=label, unit="step", mininterval=2.0, position=position, disable=not ranks.leader
+    )
     for epoch in range(config.epochs):
         model.train()
         train_stream.set_epoch(epoch)
@@ -180,7 +196,7 @@ def train(
         for batch in iterate_batches(train_stream):
             batch = augment(take_points(batch, config.points, generator), config.augment, generator)
             batch = batch.to(device())
-            loss = total_loss(loss_terms(model(batch.points), batch), config.loss)
+            loss = total_loss(loss_terms(stepped(batch.points), batch), config.loss)
             optimiser.zero_grad()
             loss.backward()  # type: ignore[no-untyped-call]
             nn.utils.clip_grad_norm_(model.parameters(), config.clip_norm)
@@ -193,12 +209,12 @@ def train(
             # refresh=False: drawn at the bar's own pace (mininterval), not on every step, which
             # wrote a line a step to the stage log (0.8 MB for the three default trainings)
             progress.set_postfix(epoch=epoch, loss=f"{running / seen:.3f}", refresh=False)
-        record = {"epoch": float(epoch), "train_loss": running / max(seen, 1)}
+        record = {"epoch": float(epoch), "train_loss": mean_over_ranks(running / max(seen, 1), ranks)}
         if val_stream is not None:
             scores = evaluate_loss(kept, val_stream, config.loss, config.points)
             record.update(val_loss=scores["loss"], val_direction_deg=scores["direction_deg"])
         history.append(record)
-        if live is not None:
+        if live is not None and ranks.leader:
             for name, value in record.items():
                 if name != "epoch":
                     live.log_metric(f"{label}/{name}", value)

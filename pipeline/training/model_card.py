@@ -37,6 +37,7 @@ def model_card(
         "parameters": result.get("parameters"),
         "seconds": result.get("seconds"),
         "device": str(result.get("device")),
+        "ranks": result.get("ranks", 1),  # data-parallel processes (torchrun)
         "torch": str(torch.__version__),  # a plain str: checkpoints are read weights-only
         "cpu_kernels": torch.backends.cpu.get_cpu_capability(),  # pipeline.kernels
         "python": platform.python_version(),

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from pipeline.oksm import oksm_to_dict
+from pipeline.oksm import OKSM, oksm_to_dict
 from pipeline.planning.paths import PathConfig
 from pipeline.planning.robot import RobotConfig
 from pipeline.planning.trial import TrialConfig, run_trials, summarise, summarise_sources
@@ -18,13 +19,11 @@ from tests.planning.test_execute import SAWYER
 from tests.sim.conftest import PARTNET, require_sapien
 
 
-def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
+def trial_rows(tmp_path: Path) -> tuple[list[dict[str, Any]], dict[str, OKSM], TrialConfig]:
     """Two procedural microwaves and a PartNet one at its real size (rebuilt from its folder and
-    seed), each planned with its true OKSM as the prediction: two worker processes give the
-    trials of one, in row order (no pictures: a process's first picture costs SAPIEN about
-    25 s on the CPU driver; the pipeline test takes them with two workers)."""
-    require_sapien()
-    rows, predicted = [], {}
+    seed), each with its true OKSM as the prediction, doors opened 30° in 3° steps."""
+    rows: list[dict[str, Any]] = []
+    predicted: dict[str, OKSM] = {}
     folder = require(PARTNET / "7310")
     task = SampleTask("partnet-7310-0", "microwave", "partnet", 3, "test", str(folder))
     real = build_object(task, tmp_path, 3, real_size=True)
@@ -48,8 +47,15 @@ def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
     partnet_row = {"sample_id": task.sample_id, "source": "partnet", "seed": 3, "folder": str(folder)}
     rows.insert(1, {**rows[0], **partnet_row, "oksm": oksm_to_dict(real_truth)})
     predicted[task.sample_id] = real_truth
-    short = PathConfig(step_deg=3.0, target_deg=30.0)  # doors opened 30° in 3° steps
-    config = TrialConfig(robot=RobotConfig(urdf=str(require(SAWYER))), paths=short)
+    short = PathConfig(step_deg=3.0, target_deg=30.0)
+    return rows, predicted, TrialConfig(robot=RobotConfig(urdf=str(require(SAWYER))), paths=short)
+
+
+def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
+    """Two worker processes give the trials of one, in row order (no pictures: a process's first
+    picture costs SAPIEN about 25 s on the CPU driver; the pipeline test takes them with two workers)."""
+    require_sapien()
+    rows, predicted, config = trial_rows(tmp_path)
     alone = run_trials(rows, predicted, config, workers=1)
     together = run_trials(rows, predicted, config, workers=2)
     assert [(t.sample_id, t.plan) for t in together] == [

@@ -1,4 +1,4 @@
-"""Worker processes of ``spawn_map``: results in item order, and no worker outliving its stage."""
+"""The ``processes`` executor: results in item order, and no worker outliving its stage."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import sys
 import time
 from pathlib import Path
 
-from pipeline.workers import spawn_map
+from pipeline.workers import fan_out
 
-REPOSITORY = Path(__file__).resolve().parents[1]
+REPOSITORY = Path(__file__).resolve().parents[2]
 
 
 def _square(value: int) -> int:
@@ -36,15 +36,15 @@ def _alive(pid: int) -> bool:
 
 def test_results_come_in_item_order_whatever_the_worker_count() -> None:
     items = list(range(7))
-    assert list(spawn_map(_square, items, 3)) == [value * value for value in items]
-    assert list(spawn_map(_square, items, 1)) == [value * value for value in items]
+    assert list(fan_out(_square, items, 3)) == [value * value for value in items]
+    assert list(fan_out(_square, items, 1)) == [value * value for value in items]
 
 
 def test_workers_stop_when_the_stage_that_started_them_is_killed(tmp_path: Path) -> None:
     script = (
-        "from tests.test_workers import _report_then_wait\n"
-        "from pipeline.workers import spawn_map\n"
-        f"list(spawn_map(_report_then_wait, [{str(tmp_path)!r}] * 2, 2))\n"
+        "from tests.workers.test_processes import _report_then_wait\n"
+        "from pipeline.workers import fan_out\n"
+        f"list(fan_out(_report_then_wait, [{str(tmp_path)!r}] * 2, 2))\n"
     )
     stage = subprocess.Popen([sys.executable, "-c", script], cwd=REPOSITORY)
     try:

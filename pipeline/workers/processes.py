@@ -1,9 +1,7 @@
-"""Mapping a function over items in spawned worker processes, results in item order.
+"""The ``processes`` executor: a function mapped over items by spawned processes on this machine.
 
-Shared by the stages that render with SAPIEN (simulated samples, recorded sessions, planning
-trials) and the trainings: each item is seeded by itself alone, so the results do not depend on
-the worker count. A worker whose parent dies (a stage stopped by ``kill`` or a time limit) stops
-too, instead of training or rendering on unseen and then waiting for work forever.
+A worker whose parent dies (a stage stopped by ``kill`` or a time limit) stops too, instead of
+training or rendering on unseen and then waiting for work forever.
 """
 
 from __future__ import annotations
@@ -38,7 +36,7 @@ def _start_worker(parent: int, initializer: Callable[..., None] | None, initargs
         initializer(*initargs)
 
 
-def spawn_map(
+def process_map(
     function: Callable[[Item], Result],
     items: Sequence[Item],
     workers: int,
