@@ -92,7 +92,13 @@ def _shards(args: argparse.Namespace) -> int:
                 print(f"error: {error}", file=sys.stderr)
                 damaged += 1
         print(f"  every page of {len(dataset.files)} shard(s) read, checksums verified: {damaged} damaged")
-        return 1 if damaged else 0
+        if damaged:
+            return 1
+    if args.publish:
+        from pipeline.shards.publish import publish
+
+        copied = publish(args.root, args.publish)
+        print(f"  published to {args.publish}: {', '.join(copied)}")
     return 0
 
 
@@ -246,6 +252,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     shards = commands.add_parser("shards", help="summarise and check a dataset folder")
     shards.add_argument("root", type=Path)
     shards.add_argument("--verify", action="store_true", help="read every page, verifying its checksum")
+    shards.add_argument(
+        "--publish",
+        metavar="URL",
+        help="then copy the dataset as it is to URL (s3://bucket/prefix, gs://...)",
+    )
     shards.set_defaults(run=_shards)
     render = commands.add_parser("render", help="render one simulated demonstration and draw it")
     render.add_argument("object", help="a procedural category, or a PartNet-Mobility folder")

@@ -1,5 +1,6 @@
-"""The shards load where users load data, without our code: Hugging Face ``datasets`` and
-DuckDB read them as they are, and the points come back with the shapes ``meta/info.json`` gives."""
+"""The shards load where users load data, without our code: Hugging Face ``datasets``, DuckDB
+and Ray Data read them as they are, and the points come back with the shapes ``meta/info.json``
+gives."""
 
 from __future__ import annotations
 
@@ -54,3 +55,19 @@ def test_duckdb_queries_the_shards(dataset: Path) -> None:
     shape = _shape(dataset, "points")
     for sample_id, points in duckdb.sql(f"SELECT sample_id, points FROM '{pattern}'").fetchall():
         assert np.array_equal(np.asarray(points, np.float32).reshape(shape), expected[sample_id])
+
+
+def test_ray_data_reads_the_shards(dataset: Path) -> None:
+    import ray
+
+    expected = _expected(dataset)
+    shape = _shape(dataset, "points")
+    try:
+        rows = ray.data.read_parquet(str(dataset / "train")).take_all()
+    finally:
+        ray.shutdown()
+    assert sorted(row["sample_id"] for row in rows) == sorted(expected)
+    for row in rows:
+        assert np.array_equal(
+            np.asarray(row["points"], np.float32).reshape(shape), expected[row["sample_id"]]
+        )
