@@ -31,7 +31,7 @@ from pipeline.sim.render import resolve_backend
 from pipeline.sim.render_params import RenderSimParams
 from pipeline.workers import ExecutorParams
 
-CATEGORIES = ("laptop", "drawer", "microwave", "fridge", "cabinet", "dishwasher")
+CATEGORIES = ("laptop", "drawer", "microwave", "fridge", "washing_machine", "box")
 
 
 def config_for(params: Path, samples: int) -> SimDatasetConfig:
@@ -64,6 +64,7 @@ def measure(config: SimDatasetConfig, workers: int, executor: ExecutorParams) ->
 
 def two_node_run(params: Path, samples: int) -> dict[str, Any]:
     """``measure`` run by a driver inside the head's namespace of a fresh two-node cluster."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout: the tests' cluster
     from tests.workers.cluster import HEAD, PORT, in_namespace, two_nodes
 
     command = [sys.executable, __file__, "--params", str(params.resolve()), "--samples", str(samples)]
