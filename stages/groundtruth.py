@@ -1,9 +1,9 @@
 """DVC stage groundtruth: each ingested session's ground-truth OKSM from its ArUco markers.
 
 Reads params ``groundtruth`` and ``data/frames``; writes ``data/groundtruth/<session>.json``
-(extrinsics and where they came from, the OKSM in camera 1's frame, per-part fits, marker
-tracks and triangulated corners) and ``plots/groundtruth/<session>.png``. The recorder's
-truth is never read here.
+(extrinsics and where they came from, the OKSM in camera 1's frame, per-part fits, the
+parts left out as uncertain and why, marker tracks and triangulated corners) and
+``plots/groundtruth/<session>.png``. The recorder's truth is never read here.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pipeline.fitting import FitConfig
+from pipeline.groundtruth.fit import JointEvidence
 from pipeline.groundtruth.groundtruth_params import GroundtruthParams
 from pipeline.groundtruth.session import session_ground_truth
 from pipeline.io import atomic_write_text, staged_folder
@@ -28,12 +29,12 @@ log = logging.getLogger("groundtruth")
 def main() -> None:
     stage = open_stage("groundtruth", __doc__)
     params = stage.typed(GroundtruthParams)
-    config = params.fit_config()
+    config, evidence = params.fit_config(), params.evidence()
     frames = Path(params.frames)
     executor = read_executor(stage.args.params)
     with staged_folder(params.output) as output, staged_folder(params.pictures) as pictures:
         roots = sorted(p.parent for p in frames.glob("*/rig.json"))
-        jobs = [SessionJob(root, config, output, pictures) for root in roots]
+        jobs = [SessionJob(root, config, evidence, output, pictures) for root in roots]
         for _ in fan_out(session_job, jobs, params.workers, log_as_a_stage, (), executor):
             pass
 
@@ -44,20 +45,21 @@ class SessionJob:
 
     root: Path
     config: FitConfig
+    evidence: JointEvidence
     output: Path
     pictures: Path
 
 
 def session_job(job: SessionJob) -> str:
     """``session`` of a job (in a worker); the session's name."""
-    session(job.root, job.config, job.output, job.pictures)
+    session(job.root, job.config, job.evidence, job.output, job.pictures)
     return job.root.name
 
 
-def session(root: Path, config: FitConfig, output: Path, pictures: Path) -> None:
+def session(root: Path, config: FitConfig, evidence: JointEvidence, output: Path, pictures: Path) -> None:
     """One session's ground truth into ``output`` and its picture into ``pictures``."""
     try:
-        result, _ = session_ground_truth(root, config, pictures / f"{root.name}.png")
+        result, _ = session_ground_truth(root, config, pictures / f"{root.name}.png", evidence)
     except (ValueError, RecordingError) as error:
         log.error("%s: no ground truth: %s", root.name, error)
         atomic_write_text(
@@ -72,6 +74,8 @@ def session(root: Path, config: FitConfig, output: Path, pictures: Path) -> None
         result["markers_per_frame"],
         joints,
     )
+    for part, why in result["uncertain"].items():
+        log.warning("%s: part %s left out of the ground truth as uncertain: %s", root.name, part, why)
     atomic_write_text(output / f"{root.name}.json", json.dumps(result) + "\n")
 
 

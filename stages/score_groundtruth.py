@@ -2,7 +2,8 @@
 
 Reads ``data/groundtruth`` and ``data/truth/sim``; writes ``metrics/groundtruth.json``:
 3-D corner error (median, 95th percentile, mm), part motion error (mm, deg), axis direction
-(deg), position (mm) and state errors, DoF and order correctness, over all sessions.
+(deg), position (mm) and state errors, DoF and order correctness, over all sessions, and the
+parts left out as uncertain (a left-out joint makes its session's DoF wrong).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ def main() -> None:
     orders: list[bool] = []
     dofs: list[bool] = []
     sessions: dict[str, dict[str, bool]] = {}
+    uncertain = 0
     for truth_file in sorted(Path(params.truth).glob("*.json")):
         truth = json.loads(truth_file.read_text())
         estimate_file = Path(params.groundtruth) / truth_file.name
@@ -63,6 +65,7 @@ def main() -> None:
         translation, rotation = pose_errors(tracks, truth)
         motion_mm += translation.tolist()
         motion_deg += rotation.tolist()
+        uncertain += len(estimate.get("uncertain", {}))
         score = score_oksm(oksm_from_dict(estimate["oksm"]), truth)
         joints += [j for j in score["joints"] if j.get("matched")]
         orders.append(score["order_right"])
@@ -82,6 +85,7 @@ def main() -> None:
         "type_accuracy": float(np.mean([j["type_right"] for j in joints])) if joints else 0.0,
         "dof_accuracy": float(np.mean(dofs)) if dofs else 0.0,
         "order_accuracy": float(np.mean(orders)) if orders else 0.0,
+        "uncertain_parts": uncertain,
         "per_session": sessions,
     }
     write_metrics(metrics, params.metrics)

@@ -2,7 +2,8 @@
 
 Reads params ``shard_real``, ``data/frames`` and ``data/groundtruth``; writes
 ``data/shards/real/{train,val,test}`` (source ``recording``, point labels -1: unknown).
-Sessions are split by a seeded shuffle in the given proportions.
+Sessions are split by a seeded shuffle in the given proportions. A session whose ground truth
+left a part out as uncertain is no sample: its labels would miss that joint.
 """
 
 from __future__ import annotations
@@ -30,7 +31,10 @@ def main() -> None:
     params = stage.typed(ShardRealParams)
     frames_root, truth_root = Path(params.frames), Path(params.groundtruth)
     results = [json.loads(p.read_text()) for p in sorted(truth_root.glob("*.json"))]
-    usable = [r for r in results if "error" not in r and r["oksm"]["joints"]]
+    usable = [r for r in results if "error" not in r and r["oksm"]["joints"] and not r.get("uncertain")]
+    for result in results:
+        if result.get("uncertain"):
+            log.warning("%s: no sample, parts left uncertain: %s", result["session"], result["uncertain"])
     rng = np.random.default_rng(params.seed)
     splits = split_counts(len(usable), {str(k): v for k, v in params.split_ratios.items()})
     splits = [splits[i] for i in rng.permutation(len(usable))]

@@ -6,7 +6,8 @@ order in which the joints start to move: the first frame whose state passes
 ``onset_share`` of the joint's range (and at least 2 degrees or 1 cm). A part whose fitted
 states span less than 4 degrees or 2 cm while it is seen is no joint either ("still"): a
 part seen only while closed gives a near-static track, on which model selection may pick a
-hinge by a hair.
+hinge by a hair. A joint whose evidence is too weak (``JointEvidence``) is reported as
+uncertain and left out of the OKSM rather than guessed.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from pipeline.fitting import FitConfig, fit_pose_track
+from pipeline.fitting import FitConfig, JointFit, fit_pose_track
+from pipeline.fitting.result import ModelName
 from pipeline.geometry import invert, make_transform, nearest_point_on_line, transform_points
 from pipeline.groundtruth.links import PartTrack
 from pipeline.oksm import OKSM, Joint
@@ -35,6 +37,35 @@ class PartFit:
     onset: int | None
     observed: int
     scores: dict[str, float]
+    uncertain: str = ""
+    """Why the joint is too weakly evidenced to stand ("" when it stands)."""
+
+
+@dataclass(frozen=True)
+class JointEvidence:
+    """What a fitted joint must show to enter the ground truth."""
+
+    min_type_margin: float = 10.0
+    """BIC lead over the other joint type (Kass and Raftery's "very strong" is 10)."""
+    min_inlier_share: float = 0.6
+    """Share of the part's observed frames the selected model explains."""
+    max_travel_m: float = 1.0
+    """Longest slider travel a piece of furniture has; past it a "slider" is a pose error."""
+
+    def doubt(self, fit: JointFit, span: float) -> str:
+        """Why ``fit`` (its states spanning ``span``) is too weak to stand, or ""."""
+        best = fit.best
+        other: ModelName = "prismatic" if best.model == "revolute" else "revolute"
+        rival = fit.fits.get(other)
+        lead = math.inf if rival is None or not rival.admissible else rival.bic - best.bic
+        if lead < self.min_type_margin:
+            return f"{best.model} leads {other} by {lead:.1f} BIC (< {self.min_type_margin:g})"
+        share = float(best.inliers.mean())
+        if share < self.min_inlier_share:
+            return f"the {best.model} fit explains {share:.0%} of the frames (< {self.min_inlier_share:.0%})"
+        if best.model == "prismatic" and span > self.max_travel_m:
+            return f"a slider travelling {span:.2f} m (> {self.max_travel_m:g} m)"
+        return ""
 
 
 def _known(pose: Array | None) -> Array:
@@ -72,6 +103,7 @@ def ground_truth_oksm(
     onset_share: float = 0.1,
     min_observed: int = 8,
     static_cameras: bool = True,
+    evidence: JointEvidence | None = None,
 ) -> tuple[OKSM, list[PartFit]]:
     """The OKSM of a recording in camera 1's frame at frame 0, joints in manipulation order.
 
@@ -81,6 +113,7 @@ def ground_truth_oksm(
     base's poses spread beyond ``STATIC_SPREAD``, the cameras moved and the per-frame poses
     are kept."""
     config = config or FitConfig(sigma_position=0.003, sigma_rotation=math.radians(1.5))
+    evidence = evidence or JointEvidence()
     if base not in tracks:
         raise ValueError(f"no marker of the base part {base!r} was ever seen")
     base_poses = tracks[base].poses
@@ -125,6 +158,11 @@ def ground_truth_oksm(
                 PartFit(name, "still", None, int(valid.sum()), {str(k): v for k, v in fit.scores.items()})
             )
             continue
+        scores = {str(k): v for k, v in fit.scores.items()}
+        doubt = evidence.doubt(fit, span)
+        if doubt:
+            fits.append(PartFit(name, best.model, None, int(valid.sum()), scores, doubt))
+            continue
         moving = np.flatnonzero(np.abs(states) > max(onset_share * span, floor))
         onset = int(moving[0]) if moving.size else frames
         centroid = np.concatenate(list(track.layout.values())).mean(axis=0)  # layout frame
@@ -140,8 +178,6 @@ def ground_truth_oksm(
             link=name,
         )
         joints.append((onset, joint))
-        fits.append(
-            PartFit(name, best.model, onset, int(valid.sum()), {str(k): v for k, v in fit.scores.items()})
-        )
+        fits.append(PartFit(name, best.model, onset, int(valid.sum()), scores))
     joints.sort(key=lambda item: item[0])
     return OKSM(recording_id, category, "recording", frames, tuple(j for _, j in joints)), fits

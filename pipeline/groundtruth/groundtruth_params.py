@@ -9,6 +9,7 @@ from typing import Annotated
 from pydantic import ConfigDict, Field
 
 from pipeline.fitting import FitConfig
+from pipeline.groundtruth.fit import JointEvidence
 
 Positive = Annotated[float, Field(gt=0.0)]
 
@@ -28,8 +29,18 @@ class GroundtruthParams:
     """Noise floor of the joint fits on marker poses, metres."""
     sigma_rotation_deg: Positive = 1.5
     """Orientation noise floor of those fits, degrees."""
+    min_type_margin: Annotated[float, Field(ge=0.0)] = 10.0
+    """BIC lead a joint's type needs over the other type; less: the joint is uncertain."""
+    min_inlier_share: Annotated[float, Field(ge=0.0, le=1.0)] = 0.6
+    """Share of a part's frames its joint model must explain; less: uncertain."""
+    max_travel_m: Positive = 1.0
+    """Longest slider travel believed, metres; past it the "slider" is uncertain (pose errors)."""
     workers: Annotated[int, Field(gt=0)] = 2
     """Sessions worked on at once (the results do not depend on it)."""
+
+    def evidence(self) -> JointEvidence:
+        """What a fitted joint must show to enter the ground truth."""
+        return JointEvidence(self.min_type_margin, self.min_inlier_share, self.max_travel_m)
 
     def fit_config(self) -> FitConfig:
         """How each part's marker track is fitted."""

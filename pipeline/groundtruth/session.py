@@ -11,7 +11,7 @@ import numpy as np
 
 from pipeline.calibration.charuco import BoardSpec, stereo_extrinsics
 from pipeline.fitting import FitConfig
-from pipeline.groundtruth.fit import ground_truth_oksm
+from pipeline.groundtruth.fit import JointEvidence, ground_truth_oksm
 from pipeline.groundtruth.links import track_parts
 from pipeline.groundtruth.session_pictures import plot_session
 from pipeline.groundtruth.triangulate import FrameMarkers, StereoCameras, triangulate_frame
@@ -30,10 +30,13 @@ def _rows(root: Path, split: str, columns: list[str]) -> Any:
 
 
 def session_ground_truth(
-    root: Path, config: FitConfig | None = None, picture: Path | None = None
+    root: Path,
+    config: FitConfig | None = None,
+    picture: Path | None = None,
+    evidence: JointEvidence | None = None,
 ) -> tuple[dict[str, Any], list[FrameMarkers]]:
     """Ground truth of the session dataset ``root`` (``frame`` table + ``rig.json``); with
-    ``picture``, also a PNG of it there."""
+    ``picture``, also a PNG of it there. ``uncertain`` lists the parts left out for weak evidence."""
     rig = read_rig(root / "rig.json")
     first = next(_rows(root, "demo", ["intrinsics", "distortion", "camera2_from_camera1"]))
     (K1, K2), (d1, d2) = first["intrinsics"], first["distortion"]
@@ -60,12 +63,15 @@ def session_ground_truth(
         ends = [ends[0] if ends else np.array(row["rgb"][0]), row["rgb"][0]]
     parts = {int(marker): part for marker, part in rig["markers"].items()}
     tracks = track_parts(frames, parts, cameras)
-    oksm, fits = ground_truth_oksm(tracks, rig["base"], root.name, rig.get("category", "unknown"), config)
+    oksm, fits = ground_truth_oksm(
+        tracks, rig["base"], root.name, rig.get("category", "unknown"), config, evidence=evidence
+    )
     result = {
         "session": root.name,
         "extrinsics": extrinsics,
         "oksm": oksm_to_dict(oksm),
         "parts": [vars(fit) for fit in fits],
+        "uncertain": {fit.part: fit.uncertain for fit in fits if fit.uncertain},
         "markers_per_frame": float(np.mean([len(f.points) for f in frames])),
         "tracks": {
             name: [None if p is None else p.tolist() for p in track.poses] for name, track in tracks.items()

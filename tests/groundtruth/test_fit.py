@@ -1,0 +1,74 @@
+"""The ground-truth fit on part tracks: joints that stand, and joints too weakly evidenced."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from pipeline.geometry import make_transform
+from pipeline.groundtruth.fit import JointEvidence, ground_truth_oksm
+from pipeline.groundtruth.links import PartTrack
+
+FRAMES = 40
+LAYOUT = {0: np.array([[0.0, 0.0, 0.0], [0.05, 0.0, 0.0], [0.05, 0.05, 0.0], [0.0, 0.05, 0.0]])}
+
+
+def _track(name: str, poses: list[np.ndarray]) -> PartTrack:
+    track = PartTrack(name, dict(LAYOUT))
+    track.poses = list(poses)
+    return track
+
+
+def _tracks(part: list[np.ndarray]) -> dict[str, PartTrack]:
+    base = [make_transform(np.eye(3), [0.0, 0.0, 1.5])] * FRAMES
+    return {"base": _track("base", base), "door": _track("door", part)}
+
+
+def _door(rng: np.random.Generator, sweep_deg: float = 70.0) -> list[np.ndarray]:
+    """A door 0.4 m from its hinge (vertical, at x = 0) opening by ``sweep_deg``, small noise."""
+    poses = []
+    for angle in np.radians(np.linspace(0.0, sweep_deg, FRAMES)):
+        turn = Rotation.from_rotvec([0.0, angle, 0.0])
+        centre = turn.apply([0.4, 0.0, 0.0]) + rng.normal(0.0, 0.001, 3)
+        noise = Rotation.from_rotvec(rng.normal(0.0, np.radians(0.3), 3))
+        poses.append(make_transform(noise * turn, centre + np.array([0.0, 0.0, 1.5])))
+    return poses
+
+
+def _slider(rng: np.random.Generator, travel_m: float) -> list[np.ndarray]:
+    return [
+        make_transform(np.eye(3), np.array([0.0, 0.0, 1.5 - d]) + rng.normal(0.0, 0.001, 3))
+        for d in np.linspace(0.0, travel_m, FRAMES)
+    ]
+
+
+def test_a_well_seen_door_stands() -> None:
+    oksm, fits = ground_truth_oksm(_tracks(_door(np.random.default_rng(0))), "base", "s", "microwave")
+    assert [joint.type.value for joint in oksm.joints] == ["revolute"]
+    assert fits[0].uncertain == ""
+
+
+def test_a_joint_short_of_the_type_margin_is_uncertain_not_guessed() -> None:
+    tracks = _tracks(_door(np.random.default_rng(0)))
+    oksm, fits = ground_truth_oksm(tracks, "base", "s", "microwave", evidence=JointEvidence(1e12))
+    assert oksm.joints == ()
+    assert fits[0].part == "door" and "leads prismatic by" in fits[0].uncertain
+
+
+def test_a_slider_travelling_metres_is_uncertain() -> None:
+    rng = np.random.default_rng(1)
+    _, short = ground_truth_oksm(_tracks(_slider(rng, 0.3)), "base", "s", "drawer")
+    oksm, long = ground_truth_oksm(_tracks(_slider(rng, 2.5)), "base", "s", "drawer")
+    assert short[0].model == "prismatic" and short[0].uncertain == ""
+    assert oksm.joints == () and "travelling 2.50 m" in long[0].uncertain
+
+
+def test_a_track_mostly_of_wild_poses_is_uncertain() -> None:
+    rng = np.random.default_rng(2)
+    poses = _door(rng)
+    for k in rng.choice(FRAMES, size=FRAMES // 2, replace=False):  # pose jumps of PnP flips
+        jump = rng.uniform(-1.0, 1.0, 3) + np.array([0.0, 0.0, 1.5])
+        poses[k] = make_transform(Rotation.random(random_state=int(k)), jump)
+    oksm, fits = ground_truth_oksm(_tracks(poses), "base", "s", "microwave")
+    assert oksm.joints == ()
+    assert "of the frames" in fits[0].uncertain
