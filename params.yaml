@@ -76,6 +76,7 @@ record:
   categories: [microwave, box, drawer]
   per_category: 2              # sessions per category
   formats: [ros1, ros2_sqlite3, ros2_mcap, mcap]  # cycled over the sessions
+  layouts: [realsense, azure_kinect, zed, namespaced]  # camera drivers' topics and encodings, cycled too
   width: 640
   height: 480
   focal: 600.0                 # px
@@ -84,9 +85,11 @@ record:
   elevation_deg: [30.0, 45.0]  # range of the rig's angle above the horizontal
   elevation_by_category:       # categories whose rig stands lower or higher than that
     drawer: [15.0, 30.0]       #   low enough to see a lower drawer under the opened one above it
-  rate_hz: 15.0
+  rate_hz: 10.0                # frames a second of both cameras: 12-20 frames per joint opening
   shader: minimal              # SAPIEN camera shader: minimal or default (PBR, slower on software Vulkan: benchmarks/record.py)
   calibration_views: 8         # board poses (3 frames each)
+  marker_size_m: null          # printed marker side drawn per session from [low, high], m; null: 36 px at the object
+  markers_per_link: [6, 6]     # most markers on one part, drawn per session from [low, high]
   room: true                   # walls behind and beside the object, as in a kitchen: what a real rig also sees
   clutter: 2                   # boxes on the floor beside the object (with room)
   workers: 2                   # sessions recorded at once (processes); the logs do not depend on it
@@ -112,6 +115,10 @@ groundtruth:
   frames: data/frames
   sigma_position: 0.003        # m, noise floor of the joint fits on marker poses
   sigma_rotation_deg: 1.5
+  min_type_margin: 10.0        # BIC lead of a joint's type over the other; less: the part is uncertain,
+                               #   left out of the OKSM (and its session out of the real shards)
+  min_inlier_share: 0.6        # share of the part's frames its joint model must explain; less: uncertain
+  max_travel_m: 1.0            # longest slider travel believed; a longer one is pose errors: uncertain
   output: data/groundtruth
   pictures: plots/groundtruth  # a PNG per session: markers and axes on camera 1, states over time
   workers: 2                   # sessions at once (the results do not depend on it)

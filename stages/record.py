@@ -26,7 +26,12 @@ def main() -> None:
     stage = open_stage("record", __doc__)
     params = stage.typed(RecordParams)
     config = RecorderConfig(
-        rig=params.rig(), calibration_views=params.calibration_views, room=params.room, clutter=params.clutter
+        rig=params.rig(),
+        marker_size_m=params.marker_size_m,
+        markers_per_link=params.markers_per_link,
+        calibration_views=params.calibration_views,
+        room=params.room,
+        clutter=params.clutter,
     )
     with staged_folder(params.output) as output, staged_folder(params.truth) as truth:
         record(params, config, output, truth, read_executor(stage.args.params))
@@ -44,6 +49,7 @@ def record(
         (output, truth),
         config,
         params.elevation_by_category,
+        params.layouts,
     )
     workers = params.workers
     log.info("recording %d sessions with %d worker(s)", len(jobs), workers)

@@ -131,7 +131,8 @@ class RecordingWriter:
         return types["std_msgs/msg/Header"](stamp=stamp, frame_id=frame_id)
 
     def image(self, stamp_ns: int, frame_id: str, pixels: NDArray[Any], encoding: str) -> Any:
-        """A sensor_msgs Image of ``pixels`` (rgb8 (h, w, 3) uint8 or 16UC1 (h, w) uint16)."""
+        """A sensor_msgs Image of ``pixels`` as ``encoding`` says: rgb8/bgr8 (h, w, 3) or bgra8
+        (h, w, 4) uint8, 16UC1 (h, w) uint16, 32FC1 (h, w) float32."""
         pixels = np.ascontiguousarray(pixels)
         height, width = pixels.shape[:2]
         data = pixels.view(np.uint8).reshape(-1)

@@ -10,6 +10,7 @@ from pydantic import AfterValidator, ConfigDict, Field
 from pipeline.recordings.writers import FORMATS
 from pipeline.sim.procedural import CATEGORIES
 from pipeline.simrig.rig import RigConfig
+from pipeline.simrig.topic_layouts import LAYOUTS
 
 Positive = Annotated[float, Field(gt=0.0)]
 
@@ -32,7 +33,20 @@ def _range(bounds: tuple[float, float]) -> tuple[float, float]:
     return bounds
 
 
+def _layout(name: str) -> str:
+    if name not in LAYOUTS:
+        raise ValueError(f"unknown topic layout {name!r} (known: {', '.join(LAYOUTS)})")
+    return name
+
+
+def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
+    if not 0 < bounds[0] <= bounds[1]:
+        raise ValueError(f"a range is 0 < low <= high, not {list(bounds)}")
+    return bounds
+
+
 Category = Annotated[str, AfterValidator(_category)]
+Layout = Annotated[str, AfterValidator(_layout)]
 Elevation = Annotated[tuple[float, float], AfterValidator(_range)]
 
 
@@ -51,6 +65,8 @@ class RecordParams:
     """Sessions per category."""
     formats: Annotated[tuple[Annotated[str, AfterValidator(_format)], ...], Field(min_length=1)] = FORMATS
     """Log formats, cycled over the sessions."""
+    layouts: Annotated[tuple[Layout, ...], Field(min_length=1)] = tuple(LAYOUTS)
+    """Camera drivers' topic names and encodings, cycled over the sessions."""
     width: Annotated[int, Field(gt=0)] = 640
     """Image width, pixels."""
     height: Annotated[int, Field(gt=0)] = 480
@@ -71,6 +87,10 @@ class RecordParams:
     """SAPIEN camera shader (default: PBR, slower on software Vulkan)."""
     calibration_views: Annotated[int, Field(ge=3)] = 8
     """Board poses of the calibration recording (3 frames each)."""
+    marker_size_m: Annotated[tuple[Positive, Positive], AfterValidator(_ordered)] | None = None
+    """Printed marker side drawn per session from [low, high], metres (null: 36 px at the object)."""
+    markers_per_link: Annotated[tuple[int, int], AfterValidator(_ordered)] = (6, 6)
+    """Most markers on one part, drawn per session from [low, high]."""
     room: bool = True
     """Walls behind and beside the object, as in a kitchen."""
     clutter: Annotated[int, Field(ge=0)] = 2

@@ -43,10 +43,11 @@ def session_jobs(
     folders: tuple[Path, Path],
     config: RecorderConfig,
     elevations: Mapping[str, tuple[float, float]] | None = None,
+    layouts: Sequence[str] = ("realsense",),
 ) -> list[SessionJob]:
-    """``per_category`` sessions of each category, formats cycled over them, seeds ``1000 seed
-    + k``; named ``<category>-<seed>-<format>`` in ``folders`` (logs, truth). A category in
-    ``elevations`` gets its own range of rig elevation (degrees)."""
+    """``per_category`` sessions of each category, formats and topic layouts cycled over them,
+    seeds ``1000 seed + k``; named ``<category>-<seed>-<format>`` in ``folders`` (logs, truth).
+    A category in ``elevations`` gets its own range of rig elevation (degrees)."""
     unknown = sorted(set(elevations or {}) - set(procedural.CATEGORIES))
     if unknown:
         raise ValueError(
@@ -56,9 +57,9 @@ def session_jobs(
     for k, category in enumerate(c for c in categories for _ in range(per_category)):
         fmt, session_seed = formats[k % len(formats)], seed * 1000 + k
         name = f"{category}-{session_seed}-{fmt}"
-        placed = config
+        placed = replace(config, layout=layouts[k % len(layouts)])
         if elevations and category in elevations:
-            placed = replace(config, rig=replace(config.rig, elevation_deg=elevations[category]))
+            placed = replace(placed, rig=replace(config.rig, elevation_deg=elevations[category]))
         jobs.append(
             SessionJob(category, session_seed, fmt, folders[0] / name, folders[1] / f"{name}.json", placed)
         )

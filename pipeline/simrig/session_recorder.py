@@ -33,14 +33,9 @@ from pipeline.sim.objects import SimObject
 from pipeline.simrig.markers import Marker, place_markers
 from pipeline.simrig.rig import RigConfig, relative
 from pipeline.simrig.scene import RecorderScene
+from pipeline.simrig.topic_layouts import LAYOUTS
 
 Array = NDArray[np.float64]
-#: Topic names the recorder writes (those of a common RGB-D driver).
-TOPICS = {
-    "image": "/camera{k}/color/image_raw",
-    "depth": "/camera{k}/aligned_depth_to_color/image_raw",
-    "info": "/camera{k}/color/camera_info",
-}
 EPOCH_NS = 1_765_000_000_000_000_000
 
 
@@ -54,8 +49,10 @@ class RecorderConfig:
     """ArUco dictionary of the object's markers."""
     marker_pixels: float = 36.0
     """Marker side as seen at the object's distance, pixels (sets the printed size)."""
-    markers_per_link: int = 6
-    """Most markers on one part."""
+    marker_size_m: tuple[float, float] | None = None
+    """Printed marker side drawn per session from this range, metres (None: ``marker_pixels``)."""
+    markers_per_link: tuple[int, int] = (6, 6)
+    """Most markers on one part, drawn per session from this range (inclusive)."""
     joint_seconds: tuple[float, float] = (1.2, 2.0)
     """How long opening one joint takes."""
     still_seconds: float = 0.6
@@ -72,6 +69,12 @@ class RecorderConfig:
     """Walls behind and beside the object, as in a kitchen (``RecorderScene.add_room``)."""
     clutter: int = 2
     """Boxes standing on the floor beside the object (with ``room``)."""
+    layout: str = "realsense"
+    """Topic names and encodings, as this camera driver writes them (``topic_layouts.LAYOUTS``)."""
+
+    def __post_init__(self) -> None:
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"unknown topic layout {self.layout!r} (known: {', '.join(LAYOUTS)})")
 
 
 def plan_recording(
@@ -107,6 +110,15 @@ def plan_recording(
     return Demonstration(array, qpos, np.asarray(held)), np.arange(len(array)) / rate
 
 
+def marker_sizing(config: RecorderConfig, distance: float, rng: np.random.Generator) -> tuple[float, int]:
+    """The session's printed marker side (m) and most markers a part, by their own draws."""
+    low, high = config.markers_per_link
+    per_link = int(rng.integers(low, high + 1)) if high > low else low
+    if config.marker_size_m is None:
+        return config.marker_pixels * distance / config.rig.focal, per_link
+    return float(rng.uniform(*config.marker_size_m)), per_link
+
+
 def _noisy(
     rgb: NDArray[np.uint8], depth: NDArray[np.float32], rig: RigConfig, rng: np.random.Generator
 ) -> tuple[NDArray[np.uint8], NDArray[np.uint16]]:
@@ -119,24 +131,28 @@ def _noisy(
     return image, millimetres
 
 
-def _write_frame(writer: RecordingWriter, k: int, stamp: int, rgb: Any, depth: Any, rig: RigConfig) -> None:
-    frame = f"camera{k}_color_optical_frame"
+def _write_frame(
+    writer: RecordingWriter, k: int, stamp: int, rgb: Any, depth: Any, config: RecorderConfig
+) -> None:
+    layout, rig = LAYOUTS[config.layout], config.rig
+    topics = layout.topics(k)
+    frame = topics["frame"]
     writer.write(
-        TOPICS["info"].format(k=k),
+        topics["info"],
         writer.camera_info(stamp, frame, rig.width, rig.height, rig.intrinsics(), np.zeros(5)),
         stamp,
     )
-    writer.write(TOPICS["image"].format(k=k), writer.image(stamp, frame, rgb, "rgb8"), stamp)
-    writer.write(TOPICS["depth"].format(k=k), writer.image(stamp, frame, depth, "16UC1"), stamp)
+    colour = writer.image(stamp, frame, layout.colour(rgb), layout.colour_encoding)
+    writer.write(topics["image"], colour, stamp)
+    depth_image = writer.image(stamp, frame, layout.depth_image(depth), layout.depth_encoding)
+    writer.write(topics["depth"], depth_image, stamp)
 
 
-def _tf_static(writer: RecordingWriter, camera2_from_camera1: Array) -> None:
+def _tf_static(writer: RecordingWriter, camera2_from_camera1: Array, config: RecorderConfig) -> None:
+    frames = [LAYOUTS[config.layout].topics(k)["frame"] for k in (1, 2)]
     writer.write(
         "/tf_static",
-        writer.tf(
-            EPOCH_NS,
-            [("camera1_color_optical_frame", "camera2_color_optical_frame", invert(camera2_from_camera1))],
-        ),
+        writer.tf(EPOCH_NS, [(frames[0], frames[1], invert(camera2_from_camera1))]),
         EPOCH_NS,
     )
 
@@ -164,8 +180,8 @@ def _record(
     world_from_1, world_from_2 = config.rig.poses(rng, vertices, obj.front)  # the whole motion in view
     center = (vertices.min(axis=0) + vertices.max(axis=0)) / 2
     distance = float(np.linalg.norm(world_from_1[:3, 3] - center))
-    size = config.marker_pixels * distance / config.rig.focal
-    markers = place_markers(obj, (world_from_1, world_from_2), samples, size, config.markers_per_link)
+    size, per_link = marker_sizing(config, distance, np.random.default_rng([seed, 13]))
+    markers = place_markers(obj, (world_from_1, world_from_2), samples, size, per_link)
     scene = RecorderScene(config.rig)
     scene.load(obj, markers, config.dictionary)
     if config.room:  # its own draws: the rest of the session does not depend on it
@@ -176,7 +192,7 @@ def _record(
     camera1_from_world = invert(world_from_1)
     frames_truth = []
     with RecordingWriter(folder / f"demo{SUFFIX[fmt]}", fmt) as writer:
-        _tf_static(writer, wrong)
+        _tf_static(writer, wrong, config)
         for f, (qpos, t) in enumerate(zip(demo.qpos, seconds, strict=True)):
             operation = obj.operations[demo.held[f]]
             poses = obj.articulation.link_poses(qpos)
@@ -184,7 +200,7 @@ def _record(
             stamps = [EPOCH_NS + int(t * 1e9), EPOCH_NS + int(t * 1e9 + rng.uniform(-jitter, jitter))]
             for k, (rgb, depth) in enumerate(scene.render(qpos, hand, (world_from_1, world_from_2)), start=1):
                 image, millimetres = _noisy(rgb, depth, config.rig, rng)
-                _write_frame(writer, k, stamps[k - 1], image, millimetres, config.rig)
+                _write_frame(writer, k, stamps[k - 1], image, millimetres, config)
             frames_truth.append(
                 {
                     "stamp_ns": stamps,
@@ -217,6 +233,7 @@ def _record(
     truth = {
         "object_id": obj.object_id,
         "category": obj.category,
+        "layout": config.layout,
         "camera2_from_camera1": true_extrinsics.tolist(),
         "markers": {
             str(m.marker_id): {"link": m.link, "label": m.label, "corners_link": m.corners.tolist()}
@@ -256,7 +273,7 @@ def _record_calibration(
     distance = float(np.linalg.norm(forward))
     base = cameras[0][:3, :3]
     with RecordingWriter(path, fmt) as writer:
-        _tf_static(writer, wrong)
+        _tf_static(writer, wrong, config)
         frame = 0
         for _view in range(config.calibration_views):
             depth = rng.uniform(0.45, 0.8) * distance
@@ -276,11 +293,11 @@ def _record_calibration(
                 stamp = EPOCH_NS + int(frame / config.rig.rate_hz * 1e9)
                 for k, (rgb, depth_image) in enumerate(images, start=1):
                     image, millimetres = _noisy(rgb, depth_image, config.rig, rng)
-                    _write_frame(writer, k, stamp, image, millimetres, config.rig)
+                    _write_frame(writer, k, stamp, image, millimetres, config)
                 frame += 1
     import sapien
 
     board.set_pose(sapien.Pose([0, 0, -100]))
 
 
-__all__ = ["TOPICS", "Marker", "RecorderConfig", "plan_recording", "record_session"]
+__all__ = ["Marker", "RecorderConfig", "marker_sizing", "plan_recording", "record_session"]

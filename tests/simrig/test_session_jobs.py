@@ -46,7 +46,9 @@ def test_a_failing_session_is_named(tmp_path: Path) -> None:
 
 def test_jobs_cycle_formats_and_place_a_category_s_rig_apart(tmp_path: Path) -> None:
     folders = (tmp_path / "raw", tmp_path / "truth")
-    jobs = session_jobs(["box", "drawer"], 3, ["ros1", "mcap"], 2, folders, CONFIG, {"drawer": (15.0, 30.0)})
+    layouts = ("zed", "azure_kinect", "namespaced")
+    drawer_rig = {"drawer": (15.0, 30.0)}
+    jobs = session_jobs(["box", "drawer"], 3, ["ros1", "mcap"], 2, folders, CONFIG, drawer_rig, layouts)
     names = [job.folder.name for job in jobs]
     assert names == [
         "box-2000-ros1",
@@ -60,5 +62,6 @@ def test_jobs_cycle_formats_and_place_a_category_s_rig_apart(tmp_path: Path) -> 
     assert {job.config.rig.elevation_deg for job in jobs[:3]} == {CONFIG.rig.elevation_deg}
     assert {job.config.rig.elevation_deg for job in jobs[3:]} == {(15.0, 30.0)}
     assert jobs[3].config.rig.rate_hz == CONFIG.rig.rate_hz  # the rest of the rig kept
+    assert [job.config.layout for job in jobs] == [*layouts, *layouts]
     with pytest.raises(ValueError, match=r"unknown categories \['drawers'\]"):
         session_jobs(["drawer"], 1, ["ros1"], 0, folders, CONFIG, {"drawers": (15.0, 30.0)})
