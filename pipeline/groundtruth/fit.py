@@ -117,12 +117,12 @@ def ground_truth_oksm(
     if base not in tracks:
         raise ValueError(f"no marker of the base part {base!r} was ever seen")
     base_poses = tracks[base].poses
+    first_base = next((i for i, p in enumerate(base_poses) if p is not None), None)
+    if first_base is None:
+        raise ValueError(f"the base part {base!r} is never seen: no frame gives its pose from its markers")
     if static_cameras:
         base_poses = _static(base_poses)
     frames = len(base_poses)
-    first_base = next((i for i, p in enumerate(base_poses) if p is not None), None)
-    if first_base is None:
-        raise ValueError("the base is never seen")
     camera_from_base = base_poses[first_base]
     assert camera_from_base is not None
     joints: list[tuple[int, Joint]] = []

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 
 from pipeline.geometry import make_transform
@@ -72,3 +73,10 @@ def test_a_track_mostly_of_wild_poses_is_uncertain() -> None:
     oksm, fits = ground_truth_oksm(_tracks(poses), "base", "s", "microwave")
     assert oksm.joints == ()
     assert "of the frames" in fits[0].uncertain
+
+
+def test_a_base_never_seen_is_named() -> None:
+    tracks = _tracks(_door(np.random.default_rng(3)))
+    tracks["base"].poses = [None] * FRAMES
+    with pytest.raises(ValueError, match=r"the base part 'base' is never seen"):
+        ground_truth_oksm(tracks, "base", "s", "microwave")
