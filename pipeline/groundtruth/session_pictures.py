@@ -1,5 +1,6 @@
 """A picture of a session's ground truth: what camera 1 saw, with the triangulated markers and
-the fitted axes drawn on it, and each joint's state over the recording with its onset."""
+the fitted axes drawn on it, each joint's state over the recording with its onset, and the
+parts left out as uncertain (in the title, with why)."""
 
 from __future__ import annotations
 
@@ -50,11 +51,14 @@ def plot_session(
             plot.axvline(part["onset"], color="0.7", linestyle=":", linewidth=1)
     plot.set_xlabel("frame")
     plot.set_title("states (dotted: motion onset, which sets the order)", fontsize=9)
-    plot.legend(fontsize=8)
+    if joints:
+        plot.legend(fontsize=8)
+    uncertain = "".join(f"\nuncertain, left out: {part} ({why})" for part, why in result["uncertain"].items())
     figure.suptitle(
         f"{result['session']}: extrinsics from {result['extrinsics']['source']}, "
-        f"{result['markers_per_frame']:.1f} markers triangulated a frame",
+        f"{result['markers_per_frame']:.1f} markers triangulated a frame{uncertain}",
         fontsize=10,
+        color="firebrick" if uncertain else "black",
     )
     figure.tight_layout()
     with atomic_path(path) as temporary:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -9,6 +11,7 @@ from scipy.spatial.transform import Rotation
 from pipeline.geometry import make_transform
 from pipeline.groundtruth.fit import JointEvidence, ground_truth_oksm
 from pipeline.groundtruth.links import PartTrack
+from pipeline.oksm import oksm_to_dict
 
 FRAMES = 40
 LAYOUT = {0: np.array([[0.0, 0.0, 0.0], [0.05, 0.0, 0.0], [0.05, 0.05, 0.0], [0.0, 0.05, 0.0]])}
@@ -80,3 +83,29 @@ def test_a_base_never_seen_is_named() -> None:
     tracks["base"].poses = [None] * FRAMES
     with pytest.raises(ValueError, match=r"the base part 'base' is never seen"):
         ground_truth_oksm(tracks, "base", "s", "microwave")
+
+
+def test_the_session_picture_names_an_uncertain_part_in_red(tmp_path: Path) -> None:
+    import matplotlib.image
+
+    from pipeline.groundtruth.session_pictures import plot_session
+
+    tracks = _tracks(_slider(np.random.default_rng(4), 2.5))
+    oksm, fits = ground_truth_oksm(tracks, "base", "s", "drawer")
+    result = {
+        "session": "s",
+        "oksm": oksm_to_dict(oksm),
+        "parts": [vars(fit) for fit in fits],
+        "uncertain": {fit.part: fit.uncertain for fit in fits if fit.uncertain},
+        "corners": [{}, {}],
+        "extrinsics": {"source": "charuco"},
+        "markers_per_frame": 0.0,
+    }
+    image = np.zeros((48, 64, 3), np.uint8)
+    K = np.array([[60.0, 0.0, 32.0], [0.0, 60.0, 24.0], [0.0, 0.0, 1.0]])
+    for name, uncertain in (("certain.png", {}), ("uncertain.png", result["uncertain"])):
+        plot_session((image, image), K, {**result, "uncertain": uncertain}, tmp_path / name)
+    firebrick = np.array([0.698, 0.133, 0.133])
+    pixels = [matplotlib.image.imread(tmp_path / name)[..., :3] for name in ("certain.png", "uncertain.png")]
+    red = [int((np.abs(p - firebrick) < 0.05).all(axis=-1).sum()) for p in pixels]
+    assert red[0] == 0 and red[1] > 50
