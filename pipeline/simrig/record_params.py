@@ -10,7 +10,7 @@ from pydantic import AfterValidator, ConfigDict, Field
 from pipeline.recordings.writers import FORMATS
 from pipeline.sim.procedural import CATEGORIES
 from pipeline.simrig.rig import RigConfig
-from pipeline.simrig.topic_layouts import LAYOUTS
+from pipeline.simrig.topic_layouts import LAYOUTS, check_layout
 
 Positive = Annotated[float, Field(gt=0.0)]
 
@@ -33,12 +33,6 @@ def _range(bounds: tuple[float, float]) -> tuple[float, float]:
     return bounds
 
 
-def _layout(name: str) -> str:
-    if name not in LAYOUTS:
-        raise ValueError(f"unknown topic layout {name!r} (known: {', '.join(LAYOUTS)})")
-    return name
-
-
 def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
     if not 0 < bounds[0] <= bounds[1]:
         raise ValueError(f"a range is 0 < low <= high, not {list(bounds)}")
@@ -46,7 +40,7 @@ def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
 
 
 Category = Annotated[str, AfterValidator(_category)]
-Layout = Annotated[str, AfterValidator(_layout)]
+Layout = Annotated[str, AfterValidator(check_layout)]
 Elevation = Annotated[tuple[float, float], AfterValidator(_range)]
 
 

@@ -33,7 +33,7 @@ from pipeline.sim.objects import SimObject
 from pipeline.simrig.markers import Marker, place_markers
 from pipeline.simrig.rig import RigConfig, relative
 from pipeline.simrig.scene import RecorderScene
-from pipeline.simrig.topic_layouts import LAYOUTS
+from pipeline.simrig.topic_layouts import LAYOUTS, check_layout
 
 Array = NDArray[np.float64]
 EPOCH_NS = 1_765_000_000_000_000_000
@@ -73,8 +73,7 @@ class RecorderConfig:
     """Topic names and encodings, as this camera driver writes them (``topic_layouts.LAYOUTS``)."""
 
     def __post_init__(self) -> None:
-        if self.layout not in LAYOUTS:
-            raise ValueError(f"unknown topic layout {self.layout!r} (known: {', '.join(LAYOUTS)})")
+        check_layout(self.layout)
 
 
 def plan_recording(
@@ -113,7 +112,7 @@ def plan_recording(
 def marker_sizing(config: RecorderConfig, distance: float, rng: np.random.Generator) -> tuple[float, int]:
     """The session's printed marker side (m) and most markers a part, by their own draws."""
     low, high = config.markers_per_link
-    per_link = int(rng.integers(low, high + 1)) if high > low else low
+    per_link = int(rng.integers(low, high + 1))
     if config.marker_size_m is None:
         return config.marker_pixels * distance / config.rig.focal, per_link
     return float(rng.uniform(*config.marker_size_m)), per_link

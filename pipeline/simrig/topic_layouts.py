@@ -89,3 +89,10 @@ LAYOUTS: dict[str, TopicLayout] = {
         "32FC1",
     ),
 }
+
+
+def check_layout(name: str) -> str:
+    """``name`` if it is a known layout; else a ValueError listing the known ones."""
+    if name not in LAYOUTS:
+        raise ValueError(f"unknown topic layout {name!r} (known: {', '.join(LAYOUTS)})")
+    return name
