@@ -17,9 +17,18 @@ def dictionary(name: str) -> cv2.aruco.Dictionary:
     return cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, name))
 
 
+#: Sub-pixel corner window as a share of the marker's module (bit cell), OpenCV's
+#: ``relativeCornerRefinmentWinSize``; its default 0.3 leaves a 1 px window on an 18 px marker.
+#: 0.5 took the triangulated corners' median error on 4-6 cm markers from 2.5 to 1.4 mm
+#: (reports/experiments.md) and keeps OpenCV's own test images within its 1 px.
+RELATIVE_CORNER_WINDOW = 0.5
+
+
 def detector(name: str, refine: str = "subpix") -> cv2.aruco.ArucoDetector:
-    """A detector for dictionary ``name``; ``refine``: subpix (default), contour, apriltag or none."""
+    """A detector for dictionary ``name``; ``refine``: subpix (default, its window
+    ``RELATIVE_CORNER_WINDOW`` of a module, at most 5 px), contour, apriltag or none."""
     parameters = cv2.aruco.DetectorParameters()
+    parameters.relativeCornerRefinmentWinSize = RELATIVE_CORNER_WINDOW
     methods = {
         "none": cv2.aruco.CORNER_REFINE_NONE,
         "subpix": cv2.aruco.CORNER_REFINE_SUBPIX,

@@ -78,19 +78,30 @@ def _fill(states: Array, valid: NDArray[np.bool_]) -> Array:
     return np.interp(frames, frames[valid], states[valid])
 
 
-#: Largest spread (metres, degrees) of the base's poses for the cameras to count as static.
-STATIC_SPREAD = (0.01, 2.0)
+#: How far (m) the base's marker corners may stray from where the mean pose puts them, in 90 %
+#: of the frames, for the cameras to count as static. In metres at the markers, not degrees: one
+#: small marker's pose turns by degrees from frame to frame while its corners move by millimetres.
+STATIC_SPREAD_M = 0.01
 
 
-def _static(poses: list[Array | None]) -> list[Array | None]:
-    """Every frame gets the mean of the known poses, unless they spread too far (moving cameras)."""
+def _static(poses: list[Array | None], layout: Array) -> list[Array | None]:
+    """Every frame gets the mean of the known poses (frames off it by more than
+    ``STATIC_SPREAD_M`` at the ``layout`` points left out of it), unless too many are: moving
+    cameras."""
     known = np.stack([p for p in poses if p is not None])
-    rotations = Rotation.from_matrix(known[:, :3, :3])
-    mean = make_transform(rotations.mean(), np.median(known[:, :3, 3], axis=0))
-    turn = np.degrees((rotations * rotations.mean().inv()).magnitude()).max()
-    shift = np.linalg.norm(known[:, :3, 3] - mean[:3, 3], axis=1).max()
-    if shift > STATIC_SPREAD[0] or turn > STATIC_SPREAD[1]:
+
+    def mean_of(selected: Array) -> Array:
+        rotations = Rotation.from_matrix(selected[:, :3, :3])
+        return make_transform(rotations.mean(), np.median(selected[:, :3, 3], axis=0))
+
+    def strays(mean: Array) -> Array:
+        expected = transform_points(mean, layout)
+        return np.array([np.linalg.norm(transform_points(p, layout) - expected, axis=1).max() for p in known])
+
+    mean = mean_of(known)
+    if np.percentile(strays(mean), 90) > STATIC_SPREAD_M:
         return poses
+    mean = mean_of(known[strays(mean) <= STATIC_SPREAD_M])
     return [mean] * len(poses)
 
 
@@ -110,7 +121,7 @@ def ground_truth_oksm(
     With ``static_cameras`` (a rig on tripods, as the recorder's), the base has one pose: the
     mean of its per-frame poses, so that markers entering and leaving the view do not jitter
     every part's motion, and frames where the hand hides the base still count. Should the
-    base's poses spread beyond ``STATIC_SPREAD``, the cameras moved and the per-frame poses
+    base's markers stray beyond ``STATIC_SPREAD_M``, the cameras moved and the per-frame poses
     are kept."""
     config = config or FitConfig(sigma_position=0.003, sigma_rotation=math.radians(1.5))
     evidence = evidence or JointEvidence()
@@ -121,7 +132,7 @@ def ground_truth_oksm(
     if first_base is None:
         raise ValueError(f"the base part {base!r} is never seen: no frame gives its pose from its markers")
     if static_cameras:
-        base_poses = _static(base_poses)
+        base_poses = _static(base_poses, np.concatenate(list(tracks[base].layout.values())))
     frames = len(base_poses)
     camera_from_base = base_poses[first_base]
     assert camera_from_base is not None

@@ -11,7 +11,8 @@ beside the cabinet, are not. The base may carry tabs standing up from its top pa
 props a card on a cabinet: a rig low enough to see under an opened drawer sees the top
 itself edge-on. Each marker keeps its corners in its link's frame, in OpenCV order
 (top-left, top-right, bottom-right, bottom-left seen from outside, "up" as close to the
-world's up as the face allows).
+world's up as the face allows). A spot counts as seen only where its image is large enough in
+both cameras to be decoded (``MIN_SIDE_PX``).
 """
 
 from __future__ import annotations
@@ -22,13 +23,16 @@ import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
 
-from pipeline.geometry import transform_points, unit
+from pipeline.geometry import invert, transform_points, unit
 from pipeline.sim.objects import SimObject
 from pipeline.simrig.tabs import card_grid, crosses_sight, stays_clear, tab_spots, wing_spots
 
 Array = NDArray[np.float64]
 #: Distance (m) from a handle within which the demonstrator's hand would hide a tab.
 HAND_CLEARANCE = 0.05
+#: Shortest edge (px) of a marker's image that OpenCV still decodes reliably under the rig's
+#: blur and noise; a tilted card's foreshortened edge counts (reports/experiments.md).
+MIN_SIDE_PX = 16.0
 
 #: Face normals of a box in its own frame.
 _FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
@@ -75,13 +79,17 @@ def place_markers(
     configurations: list[Array],
     size: float,
     per_link: int = 6,
+    *,
+    focal: float,
+    min_side_px: float = MIN_SIDE_PX,
     min_facing: float = 0.45,
     tabs: bool = True,
 ) -> list[Marker]:
     """Markers of side ``size`` on the base and on every operated link (ids from 0, base first).
 
     A spot qualifies in a configuration when its face turns at least ``min_facing`` (cosine)
-    toward both cameras. Spots are taken greedily: the one that adds the most configurations
+    toward both cameras and its image's shortest edge spans ``min_side_px`` in both (cameras
+    of ``focal`` px). Spots are taken greedily: the one that adds the most configurations
     still covered by fewer than two markers, then the best-facing, spread over the link. With
     ``tabs``, moving panels offer tabs and wings, and the base's top panel upright tabs (see
     ``tabs``); such a card is chosen only where it adds coverage or faces the cameras better
@@ -98,18 +106,17 @@ def place_markers(
     eyes = np.array([camera[:3, 3] for camera in cameras])
     chosen: dict[int, list[_Spot]] = {}
     for label in reversed(range(len(obj.order) + 1)):
-        targets = _sight_targets([c for cards in chosen.values() for c in cards], poses, min_facing)
+        placed = [c for cards in chosen.values() for c in cards]
+        targets = _sight_targets(placed, poses, min_facing)
         candidates = []
         for link in (name for name, k in labels.items() if k == label):
             for spot in _link_spots(obj, link, size, context if tabs else None, base=label == 0):
+                square = _corners(poses[0][link], spot.center, spot.normal, spot.side)
                 spot.facing = np.array(
                     [
-                        _seen(
-                            scene,
-                            transform_points(pose[link], spot.center),
-                            pose[link][:3, :3] @ spot.normal,
-                            cameras,
-                        )
+                        _seen(scene, pose, spot, square, cameras, placed)
+                        if _decodable(pose[link], square, cameras, focal, min_side_px)
+                        else -1.0
                         for pose, scene in zip(poses, scenes, strict=True)
                     ]
                 )
@@ -122,6 +129,29 @@ def place_markers(
             corners = _corners(poses[0][spot.link], spot.center, spot.normal, spot.side)
             markers.append(Marker(len(markers), spot.link, label, corners, spot.normal, spot.tab))
     return markers
+
+
+def place_decodable(
+    obj: SimObject,
+    cameras: tuple[Array, Array],
+    configurations: list[Array],
+    size: float,
+    per_link: int = 6,
+    *,
+    focal: float,
+    grow: float = 1.15,
+    tries: int = 8,
+) -> tuple[list[Marker], float]:
+    """``place_markers`` at ``size``, printed ``grow`` times larger (up to ``tries`` times) while
+    some part has no spot both cameras could decode: what one does on finding a part's markers
+    too small. Returns the markers and the printed side (m)."""
+    parts = set(range(len(obj.order) + 1))
+    for _ in range(tries):
+        markers = place_markers(obj, cameras, configurations, size, per_link, focal=focal)
+        if {m.label for m in markers} == parts:
+            break
+        size *= grow
+    return markers, size
 
 
 @dataclass(frozen=True)
@@ -266,22 +296,52 @@ def _occluders(obj: SimObject, qpos: Array) -> o3d.t.geometry.RaycastingScene:
     return scene
 
 
-def _seen(
-    scene: o3d.t.geometry.RaycastingScene, point: Array, normal: Array, cameras: tuple[Array, Array]
-) -> float:
-    """How squarely both cameras see ``point`` (the smaller cosine), or -1 when either view is blocked."""
-    worst = 1.0
+def _decodable(
+    world_from_link: Array, square: Array, cameras: tuple[Array, Array], focal: float, min_side_px: float
+) -> bool:
+    """Whether the shortest edge of ``square`` (link frame) spans ``min_side_px`` in both cameras."""
+    world = transform_points(world_from_link, square)
     for camera in cameras:
-        offset = camera[:3, 3] - point
-        distance = float(np.linalg.norm(offset))
-        cosine = float(offset / distance @ normal)
+        local = transform_points(invert(camera), world)
+        if (local[:, 2] <= 0).any():
+            return False
+        pixels = local[:, :2] / local[:, 2:] * focal
+        if np.linalg.norm(pixels - np.roll(pixels, 1, axis=0), axis=1).min() < min_side_px:
+            return False
+    return True
+
+
+def _seen(
+    scene: o3d.t.geometry.RaycastingScene,
+    pose: dict[str, Array],
+    spot: _Spot,
+    square: Array,
+    cameras: tuple[Array, Array],
+    placed: list[_Spot],
+) -> float:
+    """How squarely both cameras see the spot (the smaller cosine at its centre), or -1 when
+    the object or a card already ``placed`` blocks either view of its centre or a corner of
+    ``square`` (its corners, link frame)."""
+    world_from_link = pose[spot.link]
+    normal = world_from_link[:3, :3] @ spot.normal
+    points = transform_points(world_from_link, np.vstack([spot.center, square])) + normal * 0.003
+    eyes = np.array([camera[:3, 3] for camera in cameras])
+    worst = 1.0
+    for eye in eyes:
+        offsets = eye - points
+        distances = np.linalg.norm(offsets, axis=1)
+        cosine = float(offsets[0] / distances[0] @ normal)
         if cosine <= 0:
             return -1.0
-        ray = np.concatenate([point + normal * 0.003, offset / distance]).astype(np.float32)[None]
-        hit = float(scene.cast_rays(o3d.core.Tensor.from_numpy(ray))["t_hit"].numpy()[0])
-        if hit < distance - 0.01:
+        rays = np.hstack([points, offsets / distances[:, None]]).astype(np.float32)
+        hits = scene.cast_rays(o3d.core.Tensor.from_numpy(rays))["t_hit"].numpy()
+        if (hits < distances - 0.01).any():
             return -1.0
         worst = min(worst, cosine)
+    for card in placed:
+        corners = _corners(np.eye(4), card.center, card.normal, card.side)
+        if crosses_sight(transform_points(pose[card.link], corners), points, eyes):
+            return -1.0
     return worst
 
 

@@ -9,6 +9,7 @@ corners, the OKSM, the true extrinsics) goes to a separate file for scoring only
 from __future__ import annotations
 
 import json
+import logging
 import math
 import tempfile
 from dataclasses import asdict, dataclass, field
@@ -30,13 +31,14 @@ from pipeline.sim.demonstration import Demonstration
 from pipeline.sim.hand import contact_frame
 from pipeline.sim.labels import camera_oksm
 from pipeline.sim.objects import SimObject
-from pipeline.simrig.markers import Marker, place_markers
+from pipeline.simrig.markers import Marker, place_decodable
 from pipeline.simrig.rig import RigConfig, relative
 from pipeline.simrig.scene import RecorderScene
 from pipeline.simrig.topic_layouts import LAYOUTS, check_layout
 
 Array = NDArray[np.float64]
 EPOCH_NS = 1_765_000_000_000_000_000
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -180,7 +182,16 @@ def _record(
     center = (vertices.min(axis=0) + vertices.max(axis=0)) / 2
     distance = float(np.linalg.norm(world_from_1[:3, 3] - center))
     size, per_link = marker_sizing(config, distance, np.random.default_rng([seed, 13]))
-    markers = place_markers(obj, (world_from_1, world_from_2), samples, size, per_link)
+    cameras = (world_from_1, world_from_2)
+    drawn = size
+    markers, size = place_decodable(obj, cameras, samples, size, per_link, focal=config.rig.focal)
+    if size > drawn:
+        log.warning(
+            "%s: markers printed at %.0f mm, not %.0f mm: smaller ones would not decode",
+            folder.name,
+            size * 1e3,
+            drawn * 1e3,
+        )
     scene = RecorderScene(config.rig)
     scene.load(obj, markers, config.dictionary)
     if config.room:  # its own draws: the rest of the session does not depend on it

@@ -109,3 +109,39 @@ def test_the_session_picture_names_an_uncertain_part_in_red(tmp_path: Path) -> N
     pixels = [matplotlib.image.imread(tmp_path / name)[..., :3] for name in ("certain.png", "uncertain.png")]
     red = [int((np.abs(p - firebrick) < 0.05).all(axis=-1).sum()) for p in pixels]
     assert red[0] == 0 and red[1] > 50
+
+
+def _axis_error_deg(tracks: dict[str, PartTrack]) -> float:
+    oksm, _ = ground_truth_oksm(tracks, "base", "s", "microwave")
+    (joint,) = oksm.joints
+    return float(np.degrees(np.arccos(min(1.0, abs(float(joint.direction @ [0.0, 1.0, 0.0]))))))
+
+
+def test_a_static_base_seen_through_one_small_marker_is_averaged() -> None:
+    """One 5 cm marker's pose turns by 5 degrees a frame while its corners stay within millimetres:
+    the cameras stand still, and the door's axis comes from the base's mean pose."""
+    rng = np.random.default_rng(1)
+    tracks = _tracks(_door(rng))
+    noisy = [
+        make_transform(Rotation.from_rotvec(rng.normal(0.0, np.radians(3.0), 3)).as_matrix(), [0.0, 0.0, 1.5])
+        for _ in range(FRAMES)
+    ]
+    tracks["base"] = _track("base", noisy)
+    assert _axis_error_deg(tracks) < 1.0
+
+
+def test_cameras_that_move_keep_the_base_pose_of_each_frame() -> None:
+    """The whole rig drifts 20 cm and turns 10 degrees: the base's markers stray far past the
+    static spread, and the door's motion relative to the base stays right."""
+    rng = np.random.default_rng(2)
+    tracks = _tracks(_door(rng))
+    drift = [
+        make_transform(
+            Rotation.from_rotvec([0.0, 0.0, np.radians(10.0) * k / FRAMES]).as_matrix(),
+            [0.2 * k / FRAMES, 0, 0],
+        )
+        for k in range(FRAMES)
+    ]
+    for track in tracks.values():
+        track.poses = [None if p is None else move @ p for move, p in zip(drift, track.poses, strict=True)]
+    assert _axis_error_deg(tracks) < 1.0

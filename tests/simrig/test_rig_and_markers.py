@@ -10,7 +10,7 @@ from scipy.spatial.distance import cdist
 from pipeline.geometry import invert, transform_points
 from pipeline.sim import procedural
 from pipeline.sim.objects import SimObject
-from pipeline.simrig.markers import Marker, place_markers
+from pipeline.simrig.markers import MIN_SIDE_PX, Marker, place_decodable, place_markers
 from pipeline.simrig.rig import RigConfig
 from pipeline.simrig.session_recorder import RecorderConfig, plan_recording
 from pipeline.simrig.tabs import crosses_sight
@@ -35,7 +35,9 @@ def test_the_rig_frames_every_point_from_the_nearest_distance() -> None:
     assert np.isclose(np.linalg.norm(first[:3, 3] - second[:3, 3]), rig.baseline)
 
 
-def _placed(category: str, seed: int, folder: Path) -> tuple[SimObject, list[Marker], list[np.ndarray]]:
+def _placed(
+    category: str, seed: int, folder: Path, size: float = 0.06
+) -> tuple[SimObject, list[Marker], list[np.ndarray]]:
     """A recorder's object, its markers for the default rig and 7 configurations of its demonstration."""
     obj = procedural.generate(category, seed, folder)
     config = RecorderConfig()
@@ -46,7 +48,43 @@ def _placed(category: str, seed: int, folder: Path) -> tuple[SimObject, list[Mar
         [m.vertices for q in samples for m in obj.articulation.world_meshes(q).values()]
     )
     cameras = config.rig.poses(rng, vertices, obj.front)
-    return obj, place_markers(obj, cameras, samples, 0.06), samples
+    return obj, place_markers(obj, cameras, samples, size, focal=config.rig.focal), samples
+
+
+def _shortest_edges(
+    obj: SimObject, marker: Marker, q: np.ndarray, cameras: tuple[np.ndarray, np.ndarray]
+) -> list[float]:
+    rig = RigConfig()
+    world = transform_points(obj.articulation.link_poses(q)[marker.link], marker.corners)
+    edges = []
+    for camera in cameras:
+        pixels = _pixels(rig, camera, world)
+        edges.append(float(np.linalg.norm(pixels - np.roll(pixels, 1, axis=0), axis=1).min()))
+    return edges
+
+
+def test_small_markers_go_only_where_both_cameras_can_decode_them(tmp_path: Path) -> None:
+    """4 cm markers on a box 1.4 m away: the base has no spot both cameras would decode (its
+    faces are oblique to one of them), so they are printed larger; each marker's image then
+    spans MIN_SIDE_PX in both cameras somewhere in the demonstration."""
+    obj = procedural.generate("box", 7, tmp_path)
+    config = RecorderConfig()
+    rng = np.random.default_rng([7, 7])
+    demo, _ = plan_recording(obj, config, rng)
+    samples = [demo.qpos[i] for i in np.linspace(0, len(demo.qpos) - 1, 7).round().astype(int)]
+    vertices = np.concatenate(
+        [m.vertices for q in samples for m in obj.articulation.world_meshes(q).values()]
+    )
+    cameras = config.rig.poses(rng, vertices, obj.front)
+    assert {m.label for m in place_markers(obj, cameras, samples, 0.04, 4, focal=config.rig.focal)} == {1}
+    markers, size = place_decodable(obj, cameras, samples, 0.04, 4, focal=config.rig.focal)
+    assert {m.label for m in markers} == {0, 1}
+    assert 0.04 < size < 0.06
+    for marker in markers:
+        best = max(min(_shortest_edges(obj, marker, q, cameras)) for q in samples)
+        assert best >= MIN_SIDE_PX, f"marker {marker.marker_id} spans {best:.1f} px at most"
+    sharp = place_markers(obj, cameras, samples, 0.04, 4, focal=config.rig.focal, min_side_px=1e4)
+    assert sharp == []
 
 
 def test_a_lid_carries_tabs_and_the_base_only_upright_ones(tmp_path: Path) -> None:
