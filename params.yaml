@@ -88,8 +88,9 @@ record:
   rate_hz: 10.0                # frames a second of both cameras: 12-20 frames per joint opening
   shader: minimal              # SAPIEN camera shader: minimal or default (PBR, slower on software Vulkan: benchmarks/record.py)
   calibration_views: 8         # board poses (3 frames each)
-  marker_size_m: null          # printed marker side drawn per session from [low, high], m; null: 36 px at the object
-  markers_per_link: [6, 6]     # most markers on one part, drawn per session from [low, high]
+  marker_size_m: [0.04, 0.06]  # printed marker side drawn per session from [low, high], m (printed larger where a
+                               #   part would have no marker both cameras decode); null: 36 px at the object
+  markers_per_link: [2, 4]     # most markers on one part, drawn per session from [low, high]: as sparse as real rigs
   room: true                   # walls behind and beside the object, as in a kitchen: what a real rig also sees
   clutter: 2                   # boxes on the floor beside the object (with room)
   workers: 2                   # sessions recorded at once (processes); the logs do not depend on it

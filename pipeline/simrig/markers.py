@@ -139,19 +139,29 @@ def place_decodable(
     per_link: int = 6,
     *,
     focal: float,
+    min_side_px: float = MIN_SIDE_PX,
     grow: float = 1.15,
     tries: int = 8,
 ) -> tuple[list[Marker], float]:
     """``place_markers`` at ``size``, printed ``grow`` times larger (up to ``tries`` times) while
     some part has no spot both cameras could decode: what one does on finding a part's markers
-    too small. Returns the markers and the printed side (m)."""
+    too small. Returns the markers and the printed side (m); a ValueError names the parts
+    still bare at the largest size."""
     parts = set(range(len(obj.order) + 1))
-    for _ in range(tries):
-        markers = place_markers(obj, cameras, configurations, size, per_link, focal=focal)
+    for attempt in range(tries):
+        markers = place_markers(
+            obj, cameras, configurations, size, per_link, focal=focal, min_side_px=min_side_px
+        )
         if {m.label for m in markers} == parts:
-            break
-        size *= grow
-    return markers, size
+            return markers, size
+        if attempt < tries - 1:
+            size *= grow
+    bare = sorted(parts - {m.label for m in markers})
+    names = ["the base" if k == 0 else f"the link of joint {obj.order[k - 1]!r}" for k in bare]
+    raise ValueError(
+        f"{obj.object_id}: no spot on {', '.join(names)} that both cameras decode (shortest edge"
+        f" {min_side_px:g} px at focal {focal:g} px), even with markers printed at {size * 1e3:.0f} mm"
+    )
 
 
 @dataclass(frozen=True)

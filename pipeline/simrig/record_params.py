@@ -81,9 +81,9 @@ class RecordParams:
     """SAPIEN camera shader (default: PBR, slower on software Vulkan)."""
     calibration_views: Annotated[int, Field(ge=3)] = 8
     """Board poses of the calibration recording (3 frames each)."""
-    marker_size_m: Annotated[tuple[Positive, Positive], AfterValidator(_ordered)] | None = None
+    marker_size_m: Annotated[tuple[Positive, Positive], AfterValidator(_ordered)] | None = (0.04, 0.06)
     """Printed marker side drawn per session from [low, high], metres (null: 36 px at the object)."""
-    markers_per_link: Annotated[tuple[int, int], AfterValidator(_ordered)] = (6, 6)
+    markers_per_link: Annotated[tuple[int, int], AfterValidator(_ordered)] = (2, 4)
     """Most markers on one part, drawn per session from [low, high]."""
     room: bool = True
     """Walls behind and beside the object, as in a kitchen."""

@@ -31,7 +31,7 @@ from pipeline.sim.demonstration import Demonstration
 from pipeline.sim.hand import contact_frame
 from pipeline.sim.labels import camera_oksm
 from pipeline.sim.objects import SimObject
-from pipeline.simrig.markers import Marker, place_decodable
+from pipeline.simrig.markers import MIN_SIDE_PX, Marker, place_decodable
 from pipeline.simrig.rig import RigConfig, relative
 from pipeline.simrig.scene import RecorderScene
 from pipeline.simrig.topic_layouts import LAYOUTS, check_layout
@@ -51,10 +51,12 @@ class RecorderConfig:
     """ArUco dictionary of the object's markers."""
     marker_pixels: float = 36.0
     """Marker side as seen at the object's distance, pixels (sets the printed size)."""
-    marker_size_m: tuple[float, float] | None = None
+    marker_size_m: tuple[float, float] | None = (0.04, 0.06)
     """Printed marker side drawn per session from this range, metres (None: ``marker_pixels``)."""
-    markers_per_link: tuple[int, int] = (6, 6)
+    markers_per_link: tuple[int, int] = (2, 4)
     """Most markers on one part, drawn per session from this range (inclusive)."""
+    min_marker_px: float = MIN_SIDE_PX
+    """Shortest edge a marker's image must span in both cameras where it counts as seen."""
     joint_seconds: tuple[float, float] = (1.2, 2.0)
     """How long opening one joint takes."""
     still_seconds: float = 0.6
@@ -184,7 +186,8 @@ def _record(
     size, per_link = marker_sizing(config, distance, np.random.default_rng([seed, 13]))
     cameras = (world_from_1, world_from_2)
     drawn = size
-    markers, size = place_decodable(obj, cameras, samples, size, per_link, focal=config.rig.focal)
+    focal, least = config.rig.focal, config.min_marker_px
+    markers, size = place_decodable(obj, cameras, samples, size, per_link, focal=focal, min_side_px=least)
     if size > drawn:
         log.warning(
             "%s: markers printed at %.0f mm, not %.0f mm: smaller ones would not decode",

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from scipy.spatial.distance import cdist
 
 from pipeline.geometry import invert, transform_points
@@ -85,6 +86,8 @@ def test_small_markers_go_only_where_both_cameras_can_decode_them(tmp_path: Path
         assert best >= MIN_SIDE_PX, f"marker {marker.marker_id} spans {best:.1f} px at most"
     sharp = place_markers(obj, cameras, samples, 0.04, 4, focal=config.rig.focal, min_side_px=1e4)
     assert sharp == []
+    with pytest.raises(ValueError, match=r"box-7: no spot on the base.*printed at \d+ mm"):
+        place_decodable(obj, cameras, samples, 0.01, 4, focal=config.rig.focal, tries=2)
 
 
 def test_a_lid_carries_tabs_and_the_base_only_upright_ones(tmp_path: Path) -> None:

@@ -24,6 +24,9 @@ CONFIG = RecorderConfig(
     rig=RigConfig(width=160, height=120, focal=150.0, rate_hz=4.0, supersample=1),
     calibration_views=3,
     room=False,
+    marker_size_m=None,
+    marker_pixels=9.0,  # the full-size rig's 36 px, at a quarter of its width
+    min_marker_px=4.0,  # nothing decodes at this size: the frames compared need markers placed, not read
 )
 
 
@@ -61,8 +64,8 @@ def test_an_unknown_layout_is_refused_by_name() -> None:
 
 def test_markers_are_sized_and_counted_by_their_own_draws() -> None:
     rng = np.random.default_rng(0)
-    default = RecorderConfig()
-    assert marker_sizing(default, 1.5, rng) == (36.0 * 1.5 / 600.0, 6)  # 36 px at the object
+    by_pixels = RecorderConfig(marker_size_m=None, markers_per_link=(6, 6))
+    assert marker_sizing(by_pixels, 1.5, rng) == (36.0 * 1.5 / 600.0, 6)  # 36 px at the object
     small = RecorderConfig(marker_size_m=(0.03, 0.06), markers_per_link=(2, 4))
     drawn = [marker_sizing(small, 1.5, rng) for _ in range(200)]
     assert all(0.03 <= size <= 0.06 for size, _ in drawn)
