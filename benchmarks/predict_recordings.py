@@ -5,7 +5,8 @@
 
 For each session's demonstration: the object crop's IoU with the object's true points (every
 point of camera 1's first sampled frame is the object's when within 1.5 cm of its meshes or
-marker cards; floor, walls and clutter count against a crop that keeps them), then each model's
+marker cards; floor, walls and clutter count against a crop that keeps them, the demonstrator's
+hand counts neither way: the models are trained with it in view), then each model's
 prediction: joint count right, axis-1 direction and position error against the recorder's
 OKSM. Prints one row per session and model, then means with 95 % intervals (t) and n.
 """
@@ -37,7 +38,7 @@ def main() -> None:
     from pipeline.recordings.prediction_input import camera1_depths, object_points, recording_input
     from pipeline.recordings.writers import SUFFIX
     from pipeline.scoring.comparison import direction_error_deg, position_error_cm
-    from pipeline.simrig.truth_surface import crop_iou, true_surface
+    from pipeline.simrig.truth_surface import crop_scores, in_hand, true_surface
     from pipeline.training.loop import load_checkpoint
     from pipeline.training.model_card import trained_points
 
@@ -65,7 +66,8 @@ def main() -> None:
         frame = int(sample.frame_indices[0])
         scene = backproject(depths[frame].astype(np.float32) / 1000.0, K)
         kept = object_points(scene, floor_plane(scene), sample.crop)
-        iou = crop_iou(scene, kept, true_surface(truth, frame))
+        scene, kept = scene[~in_hand(scene, truth, frame)], kept[~in_hand(kept, truth, frame)]
+        iou, precision, recall = crop_scores(scene, kept, true_surface(truth, frame))
         ious.append(iou)
         for path, model, card in models:
             points = trained_points(card)
@@ -83,7 +85,8 @@ def main() -> None:
             row = scores[path]
             row["count"].append(float(oksm.dof == true_oksm.dof))
             model_name = f"{path.parent.parent.name}/{path.parent.name}"
-            line = f"{folder.name:28s} crop IoU {iou:.2f}  {model_name}: {oksm.dof}/{true_oksm.dof} joints"
+            line = f"{folder.name:26s} crop IoU {iou:.2f} (precision {precision:.2f}, recall {recall:.2f})"
+            line += f"  {model_name}: {oksm.dof}/{true_oksm.dof} joints"
             if oksm.joints and true_oksm.joints:
                 direction = direction_error_deg(oksm.joints[0], true_oksm.joints[0])
                 position = position_error_cm(oksm.joints[0], true_oksm.joints[0])

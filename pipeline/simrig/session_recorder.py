@@ -220,6 +220,7 @@ def _record(
                     "link_poses": {
                         link: (camera1_from_world @ pose).tolist() for link, pose in poses.items()
                     },
+                    "hand": (camera1_from_world @ hand).tolist(),
                 }
             )
     _record_calibration(

@@ -9,7 +9,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from pipeline.geometry import invert, transform_points
 from pipeline.sim import procedural
+from pipeline.sim.hand import HAND_BOXES
 
 Array = NDArray[np.float64]
 #: A card reaches this far past its printed square (its quiet zone), as a multiple of the square.
@@ -38,9 +40,35 @@ def true_surface(truth: dict[str, Any], frame: int = 0, per_link: int = 20000) -
     return np.concatenate(surface)
 
 
-def crop_iou(scene: Array, kept: Array, surface: Array, reach: float = 0.015) -> float:
-    """IoU of the ``kept`` points with the object's among ``scene`` (the points the crop chose
-    from): a scene point is the object's within ``reach`` of the true ``surface``."""
+def in_hand(points: Array, truth: dict[str, Any], frame: int = 0, reach: float = 0.015) -> NDArray[np.bool_]:
+    """Which ``points`` (camera 1) lie within ``reach`` of the hand proxy's boxes at ``frame``
+    (False for all where the truth file holds no hand pose)."""
+    pose = truth["frames"][frame].get("hand")
+    if pose is None:
+        return np.zeros(len(points), bool)
+    local = transform_points(invert(np.asarray(pose)), points)
+    inside = np.zeros(len(points), bool)
+    for half, centre in HAND_BOXES:
+        inside |= np.all(np.abs(local - np.asarray(centre)) <= np.asarray(half) + reach, axis=1)
+    return inside
+
+
+def crop_scores(
+    scene: Array, kept: Array, surface: Array, reach: float = 0.015
+) -> tuple[float, float, float]:
+    """IoU, precision and recall of the ``kept`` points as the object's among ``scene`` (the
+    points the crop chose from): a scene point is the object's within ``reach`` of the true
+    ``surface``."""
     on_object = cKDTree(surface).query(scene)[0] < reach
     in_crop = cKDTree(kept).query(scene)[0] < 1e-9
-    return float((on_object & in_crop).sum() / max(1, (on_object | in_crop).sum()))
+    both = float((on_object & in_crop).sum())
+    return (
+        both / max(1, (on_object | in_crop).sum()),
+        both / max(1, in_crop.sum()),
+        both / max(1, on_object.sum()),
+    )
+
+
+def crop_iou(scene: Array, kept: Array, surface: Array, reach: float = 0.015) -> float:
+    """IoU of the ``kept`` points with the object's among ``scene`` (``crop_scores``)."""
+    return crop_scores(scene, kept, surface, reach)[0]
