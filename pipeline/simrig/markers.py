@@ -32,7 +32,7 @@ Array = NDArray[np.float64]
 HAND_CLEARANCE = 0.05
 #: Shortest edge (px) of a marker's image that OpenCV still decodes reliably under the rig's
 #: blur and noise; a tilted card's foreshortened edge counts (reports/experiments.md).
-MIN_SIDE_PX = 16.0
+MIN_SIDE_PX = 20.0
 
 #: Face normals of a box in its own frame.
 _FACES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)

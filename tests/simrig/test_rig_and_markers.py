@@ -49,7 +49,8 @@ def _placed(
         [m.vertices for q in samples for m in obj.articulation.world_meshes(q).values()]
     )
     cameras = config.rig.poses(rng, vertices, obj.front)
-    return obj, place_markers(obj, cameras, samples, size, focal=config.rig.focal), samples
+    markers, _ = place_decodable(obj, cameras, samples, size, focal=config.rig.focal)  # as the recorder does
+    return obj, markers, samples
 
 
 def _shortest_edges(
@@ -80,7 +81,7 @@ def test_small_markers_go_only_where_both_cameras_can_decode_them(tmp_path: Path
     assert {m.label for m in place_markers(obj, cameras, samples, 0.04, 4, focal=config.rig.focal)} == {1}
     markers, size = place_decodable(obj, cameras, samples, 0.04, 4, focal=config.rig.focal)
     assert {m.label for m in markers} == {0, 1}
-    assert 0.04 < size < 0.06
+    assert 0.04 < size < 0.08
     for marker in markers:
         best = max(min(_shortest_edges(obj, marker, q, cameras)) for q in samples)
         assert best >= MIN_SIDE_PX, f"marker {marker.marker_id} spans {best:.1f} px at most"
