@@ -12,7 +12,11 @@ from pipeline.simrig.session_recorder import RecorderConfig
 from tests.sim.conftest import require_sapien
 
 #: Small and quick: what is compared is the bytes, not the detections.
-CONFIG = RecorderConfig(rig=RigConfig(width=320, height=240, focal=300.0, rate_hz=6.0), calibration_views=2)
+CONFIG = RecorderConfig(
+    rig=RigConfig(width=320, height=240, focal=300.0, rate_hz=6.0),
+    calibration_views=2,
+    min_marker_px=10.0,  # the full-size rig's 20 px, at half its width
+)
 
 
 def _job(root: Path, category: str, seed: int, fmt: str) -> SessionJob:
