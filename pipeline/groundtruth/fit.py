@@ -98,10 +98,10 @@ def _static(poses: list[Array | None], layout: Array) -> list[Array | None]:
         expected = transform_points(mean, layout)
         return np.array([np.linalg.norm(transform_points(p, layout) - expected, axis=1).max() for p in known])
 
-    mean = mean_of(known)
-    if np.percentile(strays(mean), 90) > STATIC_SPREAD_M:
+    stray = strays(mean_of(known))
+    if np.percentile(stray, 90) > STATIC_SPREAD_M:
         return poses
-    mean = mean_of(known[strays(mean) <= STATIC_SPREAD_M])
+    mean = mean_of(known[stray <= STATIC_SPREAD_M])
     return [mean] * len(poses)
 
 

@@ -67,8 +67,3 @@ def crop_scores(
         both / max(1, in_crop.sum()),
         both / max(1, on_object.sum()),
     )
-
-
-def crop_iou(scene: Array, kept: Array, surface: Array, reach: float = 0.015) -> float:
-    """IoU of the ``kept`` points with the object's among ``scene`` (``crop_scores``)."""
-    return crop_scores(scene, kept, surface, reach)[0]

@@ -14,7 +14,7 @@ from pipeline.clouds.pinhole import backproject
 from pipeline.recordings.prediction_input import camera1_depths, object_points, recording_input
 from pipeline.simrig.rig import RigConfig
 from pipeline.simrig.session_recorder import RecorderConfig, record_session
-from pipeline.simrig.truth_surface import crop_iou, true_surface
+from pipeline.simrig.truth_surface import crop_scores, true_surface
 from tests.sim.conftest import require_sapien
 
 
@@ -33,5 +33,5 @@ def test_a_recording_in_a_room_is_cut_to_the_object(tmp_path: Path) -> None:
     kept = object_points(scene, plane, found.crop)
     # Every point a wall-free, floor-free frame holds: object or not, by its distance to the truth.
     visible = off_walls(scene[scene @ plane[:3] + plane[3] > 0.015], found.crop.walls)
-    iou = crop_iou(visible, kept, true_surface(truth))
+    iou, _, _ = crop_scores(visible, kept, true_surface(truth))
     assert iou >= 0.8, f"object crop IoU {iou:.2f}"
