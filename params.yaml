@@ -62,6 +62,7 @@ render_sim:
   max_joints: 3                # most joints per demonstration
   min_part_share: 0.02         # a moving part covers at least this share of the object's pixels, else another view
   object_attempts: 4           # PartNet: joints and order drawn again (next seed) when no view shows a moving part
+  hand_in_cloud: true          # the hand proxy's points stay in the clouds (label -1), as a demonstrator's hand does in a recording
   backend: auto                # auto (SAPIEN if a Vulkan device works, else Open3D), sapien, open3d
   workers: 2                   # render processes
   max_failure_ratio: 0.05      # the stage fails when more samples than this share fail

@@ -6,7 +6,7 @@
 For each session's demonstration: the object crop's IoU with the object's true points (every
 point of camera 1's first sampled frame is the object's when within 1.5 cm of its meshes or
 marker cards; floor, walls and clutter count against a crop that keeps them, the demonstrator's
-hand counts neither way: the models are trained with it in view), then each model's
+hand counts neither way: it is in the clouds the models are trained on), then each model's
 prediction: joint count right, axis-1 direction and position error against the recorder's
 OKSM. Prints one row per session and model, then means with 95 % intervals (t) and n.
 """

@@ -8,7 +8,7 @@ one nearest the image centre. Its bounding box, grown by ``margin`` so that open
 stay inside, cuts every frame; a box wider than
 ``MAX_CROP_M`` is refused (walls or clutter taken for the object).
 ``frames`` frames evenly spread over the recording are farthest-point sampled to ``points``
-points each. A hand in the scene stays in the cloud (the simulated samples leave it out).
+points each. A hand in the scene stays in the cloud, as in the simulated samples (``hand_in_cloud``).
 """
 
 from __future__ import annotations

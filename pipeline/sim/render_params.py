@@ -110,6 +110,8 @@ class RenderSimParams:
     """Draws of a PartNet object's joints and order tried when a moving part stays out of view."""
     min_part_share: Share = 0.02
     """Least share of the object's pixels a part must cover while it moves (else another view)."""
+    hand_in_cloud: bool = True
+    """The demonstrator's hand stays in the clouds (``point_link`` -1), as in every recording."""
     backend: Literal["auto", "sapien", "open3d"] = "auto"
     """Renderer: auto (SAPIEN if a Vulkan device works, else Open3D), sapien or open3d."""
     workers: Annotated[int, Field(ge=1)] = 2
@@ -134,6 +136,7 @@ class RenderSimParams:
             min_part_share=self.min_part_share,
             object_attempts=self.object_attempts,
             real_size=self.partnet_real_size,
+            hand_in_cloud=self.hand_in_cloud,
         )
         return SimDatasetConfig(
             per_category=dict(self.per_category),

@@ -78,6 +78,9 @@ class SampleSettings:
     is moved; a camera pose that shows a moving part less is rejected and another one drawn."""
     real_size: bool = True
     """PartNet-Mobility objects scaled to a real size for their category (``real_size``)."""
+    hand_in_cloud: bool = True
+    """The hand proxy's points stay in the clouds, labelled -1: a recording's clouds hold the
+    demonstrator's hand, and a model that never saw one took its forearm for the part."""
 
 
 @dataclass
@@ -202,7 +205,7 @@ def _render(
     points = np.empty((demo.frames, settings.points, 3), np.float32)
     point_link = np.empty((demo.frames, settings.points), np.int16)
     for f, frame in enumerate(frames):
-        xyz, labels, _ = object_points(frame, link_labels, settings.noise, noise_rng)
+        xyz, labels, _ = object_points(frame, link_labels, settings.noise, noise_rng, settings.hand_in_cloud)
         points[f], point_link[f] = farthest_point_sample(
             xyz, labels, settings.points, noise_rng, settings.presample
         )

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.sim.render.base import RenderedFrame
+from pipeline.sim.render.base import HAND, RenderedFrame
 
 
 @dataclass(frozen=True)
@@ -32,14 +32,16 @@ def object_points(
     link_labels: NDArray[np.int16],
     noise: NoiseConfig,
     rng: np.random.Generator,
+    hand: bool = False,
 ) -> tuple[NDArray[np.float64], NDArray[np.int16], NDArray[np.int64]]:
-    """Points of the object's links only (floor, background and hand removed), with noise.
+    """Points of the object's links (floor and background removed; the hand too unless
+    ``hand``), with noise.
 
-    ``link_labels[k]`` is the label of link ``k``. Returns points (M, 3), labels (M,) and
-    their pixel indices (M,) into the flattened image.
+    ``link_labels[k]`` is the label of link ``k``; hand points are labelled -1. Returns points
+    (M, 3), labels (M,) and their pixel indices (M,) into the flattened image.
     """
     link = frame.link.reshape(-1)
-    keep = np.flatnonzero(link >= 0)
+    keep = np.flatnonzero((link >= 0) | (hand & (link == HAND)))
     if noise.dropout > 0 and keep.size:
         keep = keep[rng.random(keep.size) >= noise.dropout]
     points = frame.xyz.reshape(-1, 3)[keep].astype(np.float64)
@@ -47,4 +49,5 @@ def object_points(
     sigma = noise.base + noise.quadratic * (depth - 0.4) ** 2
     noisy = depth + rng.normal(size=depth.size) * sigma
     points *= (np.maximum(noisy, 1e-3) / depth)[:, None]
-    return points, link_labels[link[keep]], keep
+    labels = np.where(link[keep] >= 0, link_labels[np.maximum(link[keep], 0)], -1).astype(np.int16)
+    return points, labels, keep

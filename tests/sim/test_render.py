@@ -17,7 +17,7 @@ from pipeline.geometry import axis_angle_deg, invert, point_line_distance, trans
 from pipeline.oksm import oksm_from_dict
 from pipeline.sim.camera import CameraConfig
 from pipeline.sim.procedural import CATEGORIES, generate
-from pipeline.sim.render.base import Renderer
+from pipeline.sim.render.base import HAND, Renderer
 from pipeline.sim.sample import SampleSettings, SampleTask, render_sample
 from tests.sim.conftest import NOISELESS
 
@@ -115,7 +115,10 @@ def test_points_reproject_onto_the_depth_image(
         depth = frame.xyz[projected[:, 1], projected[:, 0], 2]
         assert np.allclose(depth, points[:, 2], atol=1e-4)
         labels = frame.link[projected[:, 1], projected[:, 0]]
-        assert (labels >= 0).all(), "a sampled point falls on the floor, the hand or the background"
+        assert ((labels >= 0) | (labels == HAND)).all(), "a point on the floor or background"
+        stored = np.asarray(sample.row["point_link"][f])
+        assert ((stored == -1) == (labels == HAND)).all()  # the hand kept, labelled -1
+    assert (np.asarray(sample.row["point_link"]) == -1).any(), "the hand is in view in some frame"
 
 
 def test_the_two_back_ends_agree(sapien_renderer: Renderer, open3d_renderer: Renderer, workdir: Path) -> None:

@@ -31,6 +31,17 @@ def test_only_object_pixels_are_kept_and_labels_map_through_links() -> None:
     assert np.allclose(points, frame.xyz.reshape(-1, 3)[pixels], atol=1e-6)
 
 
+def test_the_hand_is_kept_labelled_minus_one_when_asked() -> None:
+    frame = _frame(1.0)
+    points, labels, pixels = object_points(
+        frame, np.array([0, 3], np.int16), NoiseConfig(0, 0, 0), np.random.default_rng(0), hand=True
+    )
+    assert len(points) == 190 * 200
+    assert set(np.unique(labels)) == {-1, 0, 3}
+    assert (labels[frame.link.reshape(-1)[pixels] == HAND] == -1).all()
+    assert (frame.link.reshape(-1)[pixels] != BACKGROUND).all()
+
+
 def test_depth_noise_grows_with_depth_as_modelled_and_stays_on_the_ray() -> None:
     noise = NoiseConfig(base=0.001, quadratic=0.002, dropout=0.0)
     spreads = []
