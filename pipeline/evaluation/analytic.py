@@ -53,7 +53,7 @@ def analytic_oksm(
     points: Array, labels: NDArray[np.int16], object_id: str, category: str, source: str, slots: int = 3
 ) -> OKSM:
     """The OKSM fitted to a sample's segmented links (camera frame), joints ordered by onset."""
-    on_object = points[0][labels[0] >= 0]  # without the hand (-1)
+    on_object = points[0][labels[0] >= 0] if (labels[0] >= 0).any() else points[0]  # without the hand (-1)
     extent = float(np.linalg.norm(on_object.max(axis=0) - on_object.min(axis=0)))
     config = FitConfig(sigma_position=0.004 * max(extent, 0.1), sigma_rotation=math.radians(2.0))
     joints: list[tuple[float, Joint]] = []
