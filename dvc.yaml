@@ -176,6 +176,7 @@ stages:
       - pipeline/geometry
       - pipeline/groundtruth
       - pipeline/oksm
+      - pipeline/recordings
       - pipeline/shards
       - ${shard_real.frames}
       - ${shard_real.groundtruth}

@@ -1,7 +1,8 @@
 """DVC stage shard_real: recordings with their marker ground truth as ``sequence`` samples.
 
 Reads params ``shard_real``, ``data/frames`` and ``data/groundtruth``; writes
-``data/shards/real/{train,val,test}`` (source ``recording``, point labels -1: unknown).
+``data/shards/real/{train,val,test}`` (source ``recording``, point labels -1: unknown), each
+cloud cut as ``oksm predict`` cuts it (``groundtruth.samples``).
 Sessions are split by a seeded shuffle in the given proportions. A session whose ground truth
 left a part out as uncertain is no sample: its labels would miss that joint.
 """
@@ -17,6 +18,7 @@ import numpy as np
 from pipeline.groundtruth.samples import recording_sample
 from pipeline.groundtruth.scoring_params import ShardRealParams
 from pipeline.oksm import oksm_from_dict
+from pipeline.recordings.formats import RecordingError
 from pipeline.shards.provenance import Provenance
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.writer import DatasetWriter
@@ -49,19 +51,19 @@ def main() -> None:
                 depths += [d[0].astype(np.float32) / np.float32(1000.0) for d in group["depth"]]  # mm -> m
                 K = group["intrinsics"][0][0]
             assert K is not None
-            made = recording_sample(
-                depths,
-                K,
-                result["corners"],
-                oksm_from_dict(result["oksm"]),
-                dimensions["frames"],
-                dimensions["points"],
-                rng,
-            )
-            if made is None:
-                log.warning("%s: the object is never seen in depth; skipped", result["session"])
+            try:
+                row, chosen = recording_sample(
+                    depths,
+                    K,
+                    oksm_from_dict(result["oksm"]),
+                    dimensions["frames"],
+                    dimensions["points"],
+                    rng,
+                    root,
+                )
+            except RecordingError as error:
+                log.warning("%s: no sample: %s", result["session"], error)
                 continue
-            row, chosen = made
             oksm = row["oksm"]
             row.update(
                 sample_id=result["session"],

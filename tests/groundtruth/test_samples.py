@@ -1,12 +1,23 @@
-"""The recordings' sample cut: floor found, and found the same on every run."""
+"""A recording as a sample: the floor found the same on every run, the object cut as
+``oksm predict`` cuts it, the labels those of the frames taken."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
+import pytest
 
 from pipeline.clouds.floor import floor_plane
 from pipeline.geometry import axis_angle_deg
-from pipeline.groundtruth.samples import object_cloud
+from pipeline.groundtruth.samples import recording_sample
+from pipeline.oksm import OKSM, oksm_from_dict
+from pipeline.recordings.formats import RecordingError
+from pipeline.recordings.prediction_input import camera1_depths, recording_input
+from pipeline.simrig.rig import RigConfig
+from pipeline.simrig.session_recorder import RecorderConfig, record_session
+from tests.sim.conftest import require_sapien
 
 
 def _scene(seed: int = 0) -> np.ndarray:
@@ -29,10 +40,26 @@ def test_the_floor_is_found_facing_up_and_the_same_on_every_call() -> None:
         np.testing.assert_array_equal(plane, first)  # a seeded RANSAC, thread-independent: dvc repro repeats
 
 
-def test_the_object_cut_drops_the_floor_and_repeats() -> None:
-    scene = _scene(1)
-    low, high = np.array([-0.5, 0.0, 1.4]), np.array([0.5, 1.05, 2.4])
-    cuts = [object_cloud(scene, low, high) for _ in range(2)]
-    np.testing.assert_array_equal(cuts[0], cuts[1])
-    assert np.mean(cuts[0][:, 1] > 0.99) < 0.05  # few floor points are left
-    assert len(cuts[0]) > 5000  # the box is kept
+def test_a_recording_sample_holds_what_oksm_predict_sees_with_the_labels_of_its_frames(tmp_path: Path) -> None:
+    require_sapien()
+    config = RecorderConfig(rig=RigConfig(rate_hz=8.0), calibration_views=3, room=True, clutter=2)
+    record_session(tmp_path / "s", "drawer", 2, "mcap", config, tmp_path / "truth.json")
+    truth = oksm_from_dict(json.loads((tmp_path / "truth.json").read_text())["oksm"])
+    recording = tmp_path / "s" / "demo.mcap"
+    depths, K = camera1_depths(recording)
+    metres = [depth.astype(np.float32) / np.float32(1000.0) for depth in depths]
+    row, chosen = recording_sample(metres, K, truth, 12, 256, np.random.default_rng(0), recording)
+    seen = recording_input(recording, 12, 256)
+    np.testing.assert_array_equal(row["points"], seen.points)  # the cut of oksm predict, not the markers'
+    np.testing.assert_array_equal(chosen, seen.frame_indices)
+    assert row["dof"] == truth.dof and (row["point_link"] == -1).all()
+    for joint, full in zip(row["oksm"]["joints"], truth.joints, strict=True):
+        np.testing.assert_allclose(joint["states"], full.states[chosen] - full.states[chosen[0]])
+
+
+def test_a_recording_without_an_object_in_view_is_refused_naming_it(tmp_path: Path) -> None:
+    wall = np.full((240, 320), 4.0, np.float32)  # a blank wall 4 m off: nothing moves, nothing stands
+    K = np.array([[300.0, 0, 160], [0, 300.0, 120], [0, 0, 1]])
+    truth = OKSM("empty", "drawer", "recording", 12, ())
+    with pytest.raises(RecordingError, match="blank.mcap"):
+        recording_sample([wall] * 12, K, truth, 12, 64, np.random.default_rng(0), tmp_path / "blank.mcap")
