@@ -75,7 +75,7 @@ record:
   # The recorder: SAPIEN demonstrations of procedural objects carrying ArUco markers, seen
   # by two RGB-D cameras, plus a ChArUco calibration sequence, written as real rigs write.
   categories: [microwave, box, drawer]
-  per_category: 2              # sessions per category
+  per_category: 4              # sessions per category: 12, so that the recordings' test split holds 6
   formats: [ros1, ros2_sqlite3, ros2_mcap, mcap]  # cycled over the sessions
   layouts: [realsense, azure_kinect, zed, namespaced]  # camera drivers' topics and encodings, cycled too
   width: 640
@@ -86,9 +86,9 @@ record:
   elevation_deg: [30.0, 45.0]  # range of the rig's angle above the horizontal
   elevation_by_category:       # categories whose rig stands lower or higher than that
     drawer: [15.0, 30.0]       #   low enough to see a lower drawer under the opened one above it
-  rate_hz: 10.0                # frames a second of both cameras: 12-20 frames per joint opening
+  rate_hz: 8.0                 # frames a second of both cameras: 10-16 frames per joint opening
   shader: minimal              # SAPIEN camera shader: minimal or default (PBR, slower on software Vulkan: benchmarks/record.py)
-  calibration_views: 8         # board poses (3 frames each)
+  calibration_views: 6         # board poses (3 frames each)
   marker_size_m: [0.04, 0.06]  # printed marker side drawn per session from [low, high], m (printed larger where a
                                #   part would have no marker both cameras decode); null: 36 px at the object
   markers_per_link: [2, 4]     # most markers on one part, drawn per session from [low, high]: as sparse as real rigs
@@ -135,7 +135,7 @@ shard_real:
   groundtruth: data/groundtruth
   frames_per_sample: 12
   points: 1024
-  split_ratios: {train: 0.6, val: 0.2, test: 0.2}  # over sessions
+  split_ratios: {train: 0.4, val: 0.1, test: 0.5}  # over sessions: 5, 1 and 6 of the default 12
   seed: 0
   output: data/shards/real
 

@@ -39,7 +39,7 @@ class ShardRealParams:
     points: Annotated[int, Field(gt=0)] = 1024
     """Points per frame after farthest-point sampling."""
     split_ratios: dict[Literal["train", "val", "test"], Share] = field(
-        default_factory=lambda: {"train": 0.6, "val": 0.2, "test": 0.2}
+        default_factory=lambda: {"train": 0.4, "val": 0.1, "test": 0.5}
     )
     """Share of the sessions in each split."""
     seed: int = 0

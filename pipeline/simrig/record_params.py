@@ -55,7 +55,7 @@ class RecordParams:
     """Folder of the recorder's truth, read only by ``score_groundtruth``."""
     categories: Annotated[tuple[Category, ...], Field(min_length=1)] = ("microwave", "box", "drawer")
     """Procedural categories recorded."""
-    per_category: Annotated[int, Field(gt=0)] = 2
+    per_category: Annotated[int, Field(gt=0)] = 4
     """Sessions per category."""
     formats: Annotated[tuple[Annotated[str, AfterValidator(_format)], ...], Field(min_length=1)] = FORMATS
     """Log formats, cycled over the sessions."""
@@ -75,11 +75,11 @@ class RecordParams:
     """Range of the rig's angle above the horizontal, degrees."""
     elevation_by_category: dict[Category, Elevation] = field(default_factory=dict)
     """Categories whose rig stands lower or higher than that."""
-    rate_hz: Positive = 15.0
+    rate_hz: Positive = 8.0
     """Frame rate of each camera."""
     shader: Literal["minimal", "default"] = "minimal"
     """SAPIEN camera shader (default: PBR, slower on software Vulkan)."""
-    calibration_views: Annotated[int, Field(ge=3)] = 8
+    calibration_views: Annotated[int, Field(ge=3)] = 6
     """Board poses of the calibration recording (3 frames each)."""
     marker_size_m: Annotated[tuple[Positive, Positive], AfterValidator(_ordered)] | None = (0.04, 0.06)
     """Printed marker side drawn per session from [low, high], metres (null: 36 px at the object)."""
