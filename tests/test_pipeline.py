@@ -76,7 +76,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     params["record"].update(
         categories=["microwave"], per_category=1, formats=["ros2_sqlite3"], rate_hz=8.0, calibration_views=4
     )
-    params["shard_real"].update(points=128, split_ratios={"train": 0.6, "val": 0.2, "test": 0.2})  # 1 session: train
+    params["shard_real"].update(points=128, split_ratios={"train": 0.6, "val": 0.2, "test": 0.2})  # 1: train
     tiny = {"epochs": 1, "batch_size": 2, "points": 32}
     params["train"].update(tiny)
     params["finetune"].update(tiny)

@@ -40,7 +40,7 @@ def test_the_floor_is_found_facing_up_and_the_same_on_every_call() -> None:
         np.testing.assert_array_equal(plane, first)  # a seeded RANSAC, thread-independent: dvc repro repeats
 
 
-def test_a_recording_sample_holds_what_oksm_predict_sees_with_the_labels_of_its_frames(tmp_path: Path) -> None:
+def test_a_recording_sample_holds_what_oksm_predict_sees_and_its_frames_labels(tmp_path: Path) -> None:
     require_sapien()
     config = RecorderConfig(rig=RigConfig(rate_hz=8.0), calibration_views=3, room=True, clutter=2)
     record_session(tmp_path / "s", "drawer", 2, "mcap", config, tmp_path / "truth.json")
@@ -61,5 +61,5 @@ def test_a_recording_without_an_object_in_view_is_refused_naming_it(tmp_path: Pa
     wall = np.full((240, 320), 4.0, np.float32)  # a blank wall 4 m off: nothing moves, nothing stands
     K = np.array([[300.0, 0, 160], [0, 300.0, 120], [0, 0, 1]])
     truth = OKSM("empty", "drawer", "recording", 12, ())
-    with pytest.raises(RecordingError, match="blank.mcap"):
+    with pytest.raises(RecordingError, match=r"blank\.mcap"):
         recording_sample([wall] * 12, K, truth, 12, 64, np.random.default_rng(0), tmp_path / "blank.mcap")
