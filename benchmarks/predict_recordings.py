@@ -32,9 +32,11 @@ def _interval(values: list[float]) -> str:
 def main() -> None:
     from pipeline.clouds.floor import floor_plane
     from pipeline.clouds.pinhole import backproject
+    from pipeline.evaluation.evaluate_params import EvaluateParams
     from pipeline.kernels import pin_cpu_kernels
     from pipeline.networks.predict import predict
     from pipeline.oksm import oksm_from_dict
+    from pipeline.params import default_of
     from pipeline.recordings.prediction_input import camera1_depths, object_points, recording_input
     from pipeline.recordings.writers import SUFFIX
     from pipeline.scoring.comparison import direction_error_deg, position_error_cm
@@ -81,6 +83,8 @@ def main() -> None:
                 source,
                 points,
                 camera_poses=sample.camera_pose[None],
+                draws=default_of(EvaluateParams, "draws"),  # as ``oksm predict`` sees a recording
+                mirror=default_of(EvaluateParams, "mirror"),
             )[0]
             row = scores[path]
             row["count"].append(float(oksm.dof == true_oksm.dof))
