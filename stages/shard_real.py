@@ -48,7 +48,7 @@ def main() -> None:
             dataset = open_dataset(root, "demo")
             depths, K = [], None
             for group in dataset.iter_arrays(["depth", "intrinsics"]):
-                depths += [d[0].astype(np.float32) / np.float32(1000.0) for d in group["depth"]]  # mm -> m
+                depths += [np.asarray(d[0], np.uint16) for d in group["depth"]]  # mm
                 K = group["intrinsics"][0][0]
             assert K is not None
             try:

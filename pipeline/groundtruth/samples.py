@@ -43,7 +43,7 @@ def subsample_oksm(oksm: OKSM, frames: NDArray[np.int64]) -> OKSM:
 
 
 def recording_sample(
-    depths: list[NDArray[np.float32]],
+    depths: list[NDArray[np.uint16]],
     K: Array,
     oksm: OKSM,
     frames: int,
@@ -51,8 +51,9 @@ def recording_sample(
     rng: np.random.Generator,
     source: Path,
 ) -> tuple[dict[str, Any], NDArray[np.int64]]:
-    """The ``sequence`` row fields of a recording (without ids and split) and the frames
-    chosen; ``RecordingError`` naming ``source`` where no object can be cut."""
+    """The ``sequence`` row fields of a recording (camera 1's ``depths`` in millimetres; without
+    ids and split) and the frames chosen; ``RecordingError`` naming ``source`` where no object
+    can be cut."""
     found = object_input(depths, K, frames, points, rng, source=source)
     labels = subsample_oksm(oksm, found.frame_indices)
     height, width = depths[0].shape

@@ -169,12 +169,11 @@ def recording_input(
     """The model input of the recording at ``path`` (see the module docstring)."""
     source = Path(path)
     depths, K = camera1_depths(source, config)
-    metres = [depth.astype(np.float32) / np.float32(1000.0) for depth in depths]
-    return object_input(metres, K, frames, points, np.random.default_rng(seed), margin, source)
+    return object_input(depths, K, frames, points, np.random.default_rng(seed), margin, source)
 
 
 def object_input(
-    depths: list[NDArray[np.float32]],
+    depths: list[NDArray[np.uint16]],
     K: Array,
     frames: int,
     points: int,
@@ -182,19 +181,20 @@ def object_input(
     margin: float = 0.3,
     source: Path = Path("recording"),
 ) -> RecordingInput:
-    """The model input of camera 1's ``depths`` (metres, every frame of a recording) with
+    """The model input of camera 1's ``depths`` (millimetres, every frame of a recording) with
     intrinsics ``K``: the object cut as the module docstring says, ``frames`` frames of
     ``points`` points; ``RecordingError`` naming ``source`` when there is no object to cut."""
     if len(depths) < frames:
         raise RecordingError(source, f"{len(depths)} stereo frames, fewer than the {frames} a sample needs")
     chosen = np.linspace(0, len(depths) - 1, frames).round().astype(np.int64)
-    first = backproject(depths[chosen[0]], K)
+    metres = {int(i): depths[i].astype(np.float32) / np.float32(1000.0) for i in chosen}  # only those used
+    first = backproject(metres[chosen[0]], K)
     plane = floor_plane(first)  # the cameras stand still: one floor for the whole recording
-    moved = moved_points(depths[chosen[0]], depths[chosen[-1]], K)
+    moved = moved_points(metres[chosen[0]], metres[chosen[-1]], K)
     crop = _object_crop(first, moved, plane, margin, source)
     cloud = np.empty((frames, points, 3), np.float32)
     for k, index in enumerate(chosen):
-        xyz = object_points(backproject(depths[index], K), plane, crop)
+        xyz = object_points(backproject(metres[index], K), plane, crop)
         if len(xyz) < 50:
             raise RecordingError(source, f"frame {index}: only {len(xyz)} object points")
         cloud[k], _ = farthest_point_sample(xyz, np.zeros(len(xyz), np.int16), points, rng)

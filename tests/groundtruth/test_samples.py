@@ -47,8 +47,7 @@ def test_a_recording_sample_holds_what_oksm_predict_sees_and_its_frames_labels(t
     truth = oksm_from_dict(json.loads((tmp_path / "truth.json").read_text())["oksm"])
     recording = tmp_path / "s" / "demo.mcap"
     depths, K = camera1_depths(recording)
-    metres = [depth.astype(np.float32) / np.float32(1000.0) for depth in depths]
-    row, chosen = recording_sample(metres, K, truth, 12, 256, np.random.default_rng(0), recording)
+    row, chosen = recording_sample(depths, K, truth, 12, 256, np.random.default_rng(0), recording)
     seen = recording_input(recording, 12, 256)
     np.testing.assert_array_equal(row["points"], seen.points)  # the cut of oksm predict, not the markers'
     np.testing.assert_array_equal(chosen, seen.frame_indices)
@@ -58,7 +57,7 @@ def test_a_recording_sample_holds_what_oksm_predict_sees_and_its_frames_labels(t
 
 
 def test_a_recording_without_an_object_in_view_is_refused_naming_it(tmp_path: Path) -> None:
-    wall = np.full((240, 320), 4.0, np.float32)  # a blank wall 4 m off: nothing moves, nothing stands
+    wall = np.full((240, 320), 4000, np.uint16)  # a blank wall 4 m off: nothing moves, nothing stands
     K = np.array([[300.0, 0, 160], [0, 300.0, 120], [0, 0, 1]])
     truth = OKSM("empty", "drawer", "recording", 12, ())
     with pytest.raises(RecordingError, match=r"blank\.mcap"):
