@@ -11,6 +11,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/fitting
       - pipeline/geometry
       - pipeline/oksm
@@ -39,6 +40,7 @@ stages:
       - pipeline/schemas
       - pipeline/splits.py
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/workers
       - pipeline/clouds
       - pipeline/geometry
@@ -68,6 +70,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/workers
       - pipeline/calibration
       - pipeline/geometry
@@ -93,6 +96,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/workers
       - pipeline/geometry
       - pipeline/oksm
@@ -119,6 +123,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/workers
       - pipeline/calibration
       - pipeline/clouds
@@ -146,6 +151,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/calibration
       - pipeline/geometry
       - pipeline/groundtruth
@@ -172,6 +178,7 @@ stages:
       - pipeline/schemas
       - pipeline/splits.py
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/clouds
       - pipeline/geometry
       - pipeline/groundtruth
@@ -197,6 +204,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/workers
       - pipeline/geometry
       - pipeline/networks
@@ -220,6 +228,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/workers
       - pipeline/geometry
       - pipeline/networks
@@ -244,6 +253,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/clouds
       - pipeline/evaluation
       - pipeline/fitting
@@ -279,6 +289,7 @@ stages:
       - pipeline/params.py
       - pipeline/schemas
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/workers
       - pipeline/clouds
       - pipeline/geometry
@@ -312,6 +323,7 @@ stages:
       - pipeline/kernels.py
       - pipeline/params.py
       - pipeline/stage.py
+      - pipeline/vulkan.py
       - pipeline/evaluation
       - ${readme.evaluate}
       - ${readme.plan}

@@ -16,6 +16,7 @@ from pipeline.fitting.fit_params import FitTracksParams
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.params import default_of
 from pipeline.recording_commands import add_recording_commands
+from pipeline.vulkan import use_checkout_vulkan
 
 
 def _fit(args: argparse.Namespace) -> int:
@@ -232,6 +233,7 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``oksm`` console command."""
     pin_cpu_kernels()  # before torch's first operation: its commands predict as the stages do
+    use_checkout_vulkan()  # the recorder and renderers find the set-up's software driver
     parser = argparse.ArgumentParser(prog="oksm", description="OKSM pipeline tools.")
     commands = parser.add_subparsers(dest="command", required=True)
     fit = commands.add_parser("fit", help="classify and fit joint tracks (x y z [qx qy qz qw] per line)")

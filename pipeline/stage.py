@@ -11,6 +11,7 @@ from typing import Any, TypeVar
 
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.params import load_params, realdata_root, validate_block
+from pipeline.vulkan import use_checkout_vulkan
 
 T = TypeVar("T")
 
@@ -60,6 +61,7 @@ def open_stage(
     ``pins_torch``: pin torch's CPU kernels first, so trainings repeat on any machine."""
     if pins_torch:
         pin_cpu_kernels()
+    use_checkout_vulkan()  # before any renderer starts: stages run from a shell setup.sh never touched
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--params", default="params.yaml")
     if add_arguments is not None:

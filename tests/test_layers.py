@@ -27,7 +27,7 @@ LAYERS = (
     "evaluation",
     "planning",
 )
-BASE = ("io", "kernels", "params", "splits", "stage")
+BASE = ("io", "kernels", "params", "splits", "stage", "vulkan")
 
 
 def room_imports(root: Path) -> dict[str, set[str]]:
