@@ -121,6 +121,7 @@ groundtruth:
                                #   left out of the OKSM (and its session out of the real shards)
   min_inlier_share: 0.6        # share of the part's frames its joint model must explain; less: uncertain
   max_travel_m: 1.0            # longest slider travel believed; a longer one is pose errors: uncertain
+  corner_scale_m: 0.002        # each standing joint's axis refit on its marker corners (robust scale, m); null: off
   output: data/groundtruth
   pictures: plots/groundtruth  # a PNG per session: markers and axes on camera 1, states over time
   workers: 2                   # sessions at once (the results do not depend on it)

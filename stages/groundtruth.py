@@ -34,7 +34,7 @@ def main() -> None:
     executor = read_executor(stage.args.params)
     with staged_folder(params.output) as output, staged_folder(params.pictures) as pictures:
         roots = sorted(p.parent for p in frames.glob("*/rig.json"))
-        jobs = [SessionJob(root, config, evidence, output, pictures) for root in roots]
+        jobs = [SessionJob(root, config, evidence, params.corner_scale_m, output, pictures) for root in roots]
         for _ in fan_out(session_job, jobs, params.workers, log_as_a_stage, (), executor):
             pass
 
@@ -46,20 +46,24 @@ class SessionJob:
     root: Path
     config: FitConfig
     evidence: JointEvidence
+    corner_scale_m: float | None
     output: Path
     pictures: Path
 
 
 def session_job(job: SessionJob) -> str:
     """``session`` of a job (in a worker); the session's name."""
-    session(job.root, job.config, job.evidence, job.output, job.pictures)
+    session(job)
     return job.root.name
 
 
-def session(root: Path, config: FitConfig, evidence: JointEvidence, output: Path, pictures: Path) -> None:
-    """One session's ground truth into ``output`` and its picture into ``pictures``."""
+def session(job: SessionJob) -> None:
+    """One session's ground truth into the job's ``output`` and its picture into ``pictures``."""
+    root, output = job.root, job.output
     try:
-        result, _ = session_ground_truth(root, config, pictures / f"{root.name}.png", evidence)
+        result, _ = session_ground_truth(
+            root, job.config, job.pictures / f"{root.name}.png", job.evidence, job.corner_scale_m
+        )
     except (ValueError, RecordingError) as error:
         log.error("%s: no ground truth: %s", root.name, error)
         atomic_write_text(

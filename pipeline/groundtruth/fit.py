@@ -7,7 +7,8 @@ order in which the joints start to move: the first frame whose state passes
 states span less than 4 degrees or 2 cm while it is seen is no joint either ("still"): a
 part seen only while closed gives a near-static track, on which model selection may pick a
 hinge by a hair. A joint whose evidence is too weak (``JointEvidence``) is reported as
-uncertain and left out of the OKSM rather than guessed.
+uncertain and left out of the OKSM rather than guessed. A joint that stands has its axis
+refined on the part's triangulated marker corners (``corner_fit``).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from scipy.spatial.transform import Rotation
 from pipeline.fitting import FitConfig, JointFit, fit_pose_track
 from pipeline.fitting.result import ModelName
 from pipeline.geometry import invert, make_transform, nearest_point_on_line, transform_points
+from pipeline.groundtruth.corner_fit import observations, refine_axis
 from pipeline.groundtruth.links import PartTrack
 from pipeline.oksm import OKSM, Joint
 
@@ -105,6 +107,18 @@ def _static(poses: list[Array | None], layout: Array) -> list[Array | None]:
     return [mean] * len(poses)
 
 
+def _base_corners(
+    track: PartTrack, base_poses: list[Array | None], valid: NDArray[np.bool_]
+) -> list[dict[int, Array]]:
+    """The track's triangulated corners per frame in the base frame ({} where none or no base)."""
+    seen: list[dict[int, Array]] = []
+    for t, ok in enumerate(valid):
+        corners = track.corners[t] if ok and t < len(track.corners) else {}
+        back = invert(_known(base_poses[t])) if corners else None
+        seen.append({i: transform_points(back, c) for i, c in corners.items()} if back is not None else {})
+    return seen
+
+
 def ground_truth_oksm(
     tracks: dict[str, PartTrack],
     base: str,
@@ -115,6 +129,7 @@ def ground_truth_oksm(
     min_observed: int = 8,
     static_cameras: bool = True,
     evidence: JointEvidence | None = None,
+    corner_scale_m: float | None = 0.002,
 ) -> tuple[OKSM, list[PartFit]]:
     """The OKSM of a recording in camera 1's frame at frame 0, joints in manipulation order.
 
@@ -122,7 +137,8 @@ def ground_truth_oksm(
     mean of its per-frame poses, so that markers entering and leaving the view do not jitter
     every part's motion, and frames where the hand hides the base still count. Should the
     base's markers stray beyond ``STATIC_SPREAD_M``, the cameras moved and the per-frame poses
-    are kept."""
+    are kept. ``corner_scale_m``: the robust scale of the axis refinement on the marker corners
+    (``corner_fit.refine_axis``); None keeps the pose fit's axis."""
     config = config or FitConfig(sigma_position=0.003, sigma_rotation=math.radians(1.5))
     evidence = evidence or JointEvidence()
     if base not in tracks:
@@ -176,10 +192,16 @@ def ground_truth_oksm(
             continue
         moving = np.flatnonzero(np.abs(states) > max(onset_share * span, floor))
         onset = int(moving[0]) if moving.size else frames
+        axis_direction, axis_point = best.direction, best.position
+        if corner_scale_m is not None:
+            corners = _base_corners(track, base_poses, valid)
+            axis_direction, axis_point = refine_axis(
+                best.model, best.direction, best.position, states, observations(corners), corner_scale_m
+            )
         centroid = np.concatenate(list(track.layout.values())).mean(axis=0)  # layout frame
         anchor = transform_points(relative[0], centroid)  # base frame, first valid frame
-        position = nearest_point_on_line(anchor, best.position, best.direction)
-        direction = camera_from_base[:3, :3] @ best.direction
+        position = nearest_point_on_line(anchor, axis_point, axis_direction)
+        direction = camera_from_base[:3, :3] @ axis_direction
         joint = Joint.with_unit_direction(
             type=best.model,
             direction=direction,

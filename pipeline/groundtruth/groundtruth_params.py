@@ -35,6 +35,8 @@ class GroundtruthParams:
     """Share of a part's frames its joint model must explain; less: uncertain."""
     max_travel_m: Positive = 1.0
     """Longest slider travel believed, metres; past it the "slider" is uncertain (pose errors)."""
+    corner_scale_m: Positive | None = 0.002
+    """Robust scale of each joint's axis refined on its marker corners, metres; null: the pose fit's axis."""
     workers: Annotated[int, Field(gt=0)] = 2
     """Sessions worked on at once (the results do not depend on it)."""
 

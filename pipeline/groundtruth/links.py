@@ -31,6 +31,8 @@ class PartTrack:
     layout: dict[int, Array] = field(default_factory=dict)
     poses: list[Array | None] = field(default_factory=list)
     sources: list[str] = field(default_factory=list)
+    corners: list[dict[int, Array]] = field(default_factory=list)
+    """Per frame, the triangulated corners (camera 1) of the markers its stereo pose was fitted to."""
 
 
 def track_parts(
@@ -76,16 +78,17 @@ def _track(
     track = PartTrack(name, dict(layout) if layout else {})
     for frame in frames:
         seen = {i: c for i, c in frame.points.items() if parts.get(i) == name}
-        pose, source = _pose(track, seen, frame, parts, name, cameras, outlier_m)
+        pose, source, used = _pose(track, seen, frame, parts, name, cameras, outlier_m)
         if pose is None and not track.layout and len(seen) >= 2:
             track.layout, pose = _centred(seen)  # first sight of two markers defines the layout frame
-            source = "layout"
+            source, used = "layout", seen
         if pose is not None and source == "stereo" and sum(i in track.layout for i in seen) >= 2:
             for marker_id, corners in seen.items():
                 if marker_id not in track.layout:
                     track.layout[marker_id] = transform_points(invert(pose), corners)
         track.poses.append(pose)
         track.sources.append(source)
+        track.corners.append(used)
     if not track.layout:  # never two markers at once: fall back to one
         first = next((f for f in frames if any(parts.get(i) == name for i in f.points)), None)
         if first is not None:
@@ -120,7 +123,8 @@ def _pose(
     name: str,
     cameras: StereoCameras,
     outlier_m: float,
-) -> tuple[Array | None, str]:
+) -> tuple[Array | None, str, dict[int, Array]]:
+    """The part's pose in ``frame``, where it came from, and the triangulated corners it fits."""
     known = [i for i in seen if i in track.layout]
     if known:
         ids = list(known)
@@ -133,7 +137,8 @@ def _pose(
             worst = residual.reshape(len(ids), 4).max(axis=1)
             if worst.max() <= outlier_m or len(ids) == 1:
                 seen_by = [np.concatenate([view[i] for i in ids]) for view in frame.pixels]
-                return fit_points(source, (seen_by[0], seen_by[1]), cameras, pose), "stereo"
+                used = {i: seen[i] for i in ids}
+                return fit_points(source, (seen_by[0], seen_by[1]), cameras, pose), "stereo", used
             ids = [i for i, w in zip(ids, worst, strict=True) if w <= outlier_m] or [
                 ids[int(np.argmin(worst))]
             ]
@@ -149,5 +154,5 @@ def _pose(
                 object_points, image_points, K, d, None if guess is None else to_camera @ guess, frames_since
             )
             if found is not None:
-                return invert(to_camera) @ found, f"pnp{camera + 1}"
-    return None, "gap"
+                return invert(to_camera) @ found, f"pnp{camera + 1}", {}
+    return None, "gap", {}

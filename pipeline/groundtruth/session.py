@@ -34,9 +34,11 @@ def session_ground_truth(
     config: FitConfig | None = None,
     picture: Path | None = None,
     evidence: JointEvidence | None = None,
+    corner_scale_m: float | None = 0.002,
 ) -> tuple[dict[str, Any], list[FrameMarkers]]:
     """Ground truth of the session dataset ``root`` (``frame`` table + ``rig.json``); with
-    ``picture``, also a PNG of it there. ``uncertain`` lists the parts left out for weak evidence."""
+    ``picture``, also a PNG of it there. ``uncertain`` lists the parts left out for weak evidence;
+    ``corner_scale_m`` is ``ground_truth_oksm``'s."""
     rig = read_rig(root / "rig.json")
     first = next(_rows(root, "demo", ["intrinsics", "distortion", "camera2_from_camera1"]))
     (K1, K2), (d1, d2) = first["intrinsics"], first["distortion"]
@@ -64,7 +66,13 @@ def session_ground_truth(
     parts = {int(marker): part for marker, part in rig["markers"].items()}
     tracks = track_parts(frames, parts, cameras)
     oksm, fits = ground_truth_oksm(
-        tracks, rig["base"], root.name, rig.get("category", "unknown"), config, evidence=evidence
+        tracks,
+        rig["base"],
+        root.name,
+        rig.get("category", "unknown"),
+        config,
+        evidence=evidence,
+        corner_scale_m=corner_scale_m,
     )
     result = {
         "session": root.name,
