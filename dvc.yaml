@@ -236,6 +236,7 @@ stages:
       - pipeline/training
       - ${finetune.init}
       - ${finetune.data}
+      - ${finetune.replay}
     params:
       - finetune
     outs:

@@ -192,7 +192,9 @@ finetune:
   # Pokenet from the simulated shards, fine-tuned on the recordings' shards.
   init: models/sim/pokenet/model.pt
   data: data/shards/real
-  epochs: 20
+  replay: data/shards/sim      # its train split mixed into every step, so that what the init learnt stays in view
+  replay_batch: 12             # samples of it per step (beside batch_size recordings); 0: the recordings alone
+  epochs: 40
   batch_size: 4
   points: 64                   # as the sim model saw
   learning_rate: 0.0003
@@ -200,7 +202,7 @@ finetune:
   warmup_share: 0.05
   clip_norm: 1.0
   cache_mb: 2000               # as in train
-  ema_decay: 0.0               # the raw weights: 20 epochs of a few steps are too few to average over
+  ema_decay: 0.0               # the raw weights: 40 epochs of two steps are too few to average over
   seed: 0
   loss: {direction: 1.0, position: 1.0, order: 1.0, dof: 1.0, state: 1.0, unit: 1.0, type: 1.0}
   augment: {jitter: 0.005, dropout: 0.1, rotate_deg: 5.0, mirror: 0.5}

@@ -169,6 +169,19 @@ def make_batch(rows: dict[str, Any]) -> Batch:
     )
 
 
+def concat_batches(first: Batch, second: Batch) -> Batch:
+    """One batch of both (same frames and points per frame); labels only where both carry them."""
+    joined = {
+        name: torch.cat([value, getattr(second, name)])
+        for name, value in vars(first).items()
+        if name != "point_link"
+    }
+    link = None
+    if first.point_link is not None and second.point_link is not None:
+        link = torch.cat([first.point_link, second.point_link])
+    return Batch(**joined, point_link=link)
+
+
 def take_points(batch: Batch, count: int, generator: torch.Generator) -> Batch:
     """The batch with ``count`` points per frame, a random subset drawn from ``generator``
     (the shards' clouds are already farthest-point sampled, so any subset stays spread out)."""

@@ -21,7 +21,7 @@ from pipeline.networks.architectures import build_model
 from pipeline.training.distributed import ALONE, Ranks
 from pipeline.training.loop import device, load_checkpoint, save_checkpoint, train
 from pipeline.training.model_card import data_hashes, model_card, write_card
-from pipeline.training.train_params import Recipe, TrainParams
+from pipeline.training.train_params import FinetuneParams, Recipe, TrainParams
 from pipeline.workers import PROCESSES, ExecutorParams, fan_out
 
 log = logging.getLogger(__name__)
@@ -60,16 +60,19 @@ def run(
         model = new_model(params, kind, frames)
     else:
         raise ValueError("a model trained from scratch needs a train block (TrainParams)")
+    replay = params.replay if isinstance(params, FinetuneParams) and params.replay_batch > 0 else None
     start = time.perf_counter()
     if not ranks.leader:
-        train(model, config, params.data, params.data, None, output.name, position, ranks)
+        train(model, config, params.data, params.data, None, output.name, position, ranks, replay)
         return
     try:
         live = Live(str(live_dir), dvcyaml=None, save_dvc_exp=False, report=None)
     except SCMError as error:  # dvclive reads the git revision, which an empty repository lacks
         raise RuntimeError(f"dvclive cannot log to {live_dir}: {error}; make a first git commit") from error
     with live:
-        model, result = train(model, config, params.data, params.data, live, output.name, position, ranks)
+        model, result = train(
+            model, config, params.data, params.data, live, output.name, position, ranks, replay
+        )
     result.update(
         seconds=time.perf_counter() - start,
         device=device(),
@@ -77,6 +80,8 @@ def run(
         parameters=sum(p.numel() for p in model.parameters()),
     )
     data = {"train": params.data, "init": init, "hashes": data_hashes(params.data)}
+    if replay is not None:
+        data.update(replay=replay, replay_hashes=data_hashes(replay))
     card = model_card(kind, asdict(params), data, result)
     save_checkpoint(model, kind, frames, output / "model.pt", card)
     write_card(output, card)

@@ -22,7 +22,7 @@ from tqdm import tqdm
 from pipeline.networks.architectures import DEFAULT_CUES, PointNetEncoder
 from pipeline.networks.augment import AugmentConfig, augment
 from pipeline.networks.losses import LossWeights, loss_terms, total_loss
-from pipeline.networks.targets import BATCH_COLUMNS, Batch, make_batch, take_points
+from pipeline.networks.targets import BATCH_COLUMNS, Batch, concat_batches, make_batch, take_points
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.torch_dataset import ShardStream
@@ -65,6 +65,9 @@ class TrainConfig:
     ema_decay: float = 0.0
     """Decay of an exponential moving average of the weights (torch's ``AveragedModel``), the
     weights that are validated and kept; 0 keeps the raw weights."""
+    replay_batch: int = 0
+    """Samples of the replay dataset's train split added to every step (``train``'s
+    ``replay_root``): what the model learnt before, kept in view while it is fine-tuned."""
 
 
 def device() -> torch.device:
@@ -110,6 +113,18 @@ def iterate_batches(stream: ShardStream) -> Iterator[Batch]:
     yield from torch.utils.data.DataLoader(stream, batch_size=None, num_workers=0)
 
 
+def endless_batches(stream: ShardStream, root: str | Path) -> Iterator[Batch]:
+    """``stream``'s batches epoch after epoch, each epoch in its own shuffle; ValueError naming
+    ``root`` when its split holds no sample."""
+    if len(stream) == 0:
+        raise ValueError(f"{root}: the replay's train split holds no sample")
+    epoch = 0
+    while True:
+        stream.set_epoch(epoch)
+        yield from iterate_batches(stream)
+        epoch += 1
+
+
 def evaluate_loss(
     model: nn.Module, stream: ShardStream, weights: LossWeights, points: int
 ) -> dict[str, float]:
@@ -145,9 +160,11 @@ def train(
     label: str = "train",
     position: int = 0,
     ranks: Ranks = ALONE,
+    replay_root: str | Path | None = None,
 ) -> tuple[nn.Module, dict[str, Any]]:
     """Train ``model`` on ``train_root``'s train split; returns the model that did best on the
-    val split (on the training loss where there is no val split) and its history. Seeds the
+    val split (on the training loss where there is no val split) and its history. With
+    ``replay_root``, every step also takes ``config.replay_batch`` samples of its train split. Seeds the
     shuffle, augmentations and dropout; seed ``torch`` before building ``model`` for its
     initial weights to repeat too (``job.run`` does). The progress bar is labelled ``label``
     and drawn on line ``position``. Over several ``ranks`` (``distributed``), each takes its
@@ -159,6 +176,10 @@ def train(
     share = per_rank_batch(config.batch_size, ranks)
     train_stream = batches(train_root, "train", share, True, config.seed, config.cache_mb, ranks)
     val_stream = _split_or_none(val_root if ranks.leader else None, "val", config.batch_size, config.cache_mb)
+    replay = None
+    if replay_root is not None and config.replay_batch > 0:
+        replay_stream = batches(replay_root, "train", config.replay_batch, True, config.seed + 1, 0.0, ranks)
+        replay = endless_batches(replay_stream, replay_root)
     stepped = wrap(model, ranks)
     steps = max(1, config.epochs * len(train_stream))
     optimiser = torch.optim.AdamW(
@@ -194,7 +215,10 @@ def train(
         train_stream.set_epoch(epoch)
         running, seen = 0.0, 0
         for batch in iterate_batches(train_stream):
-            batch = augment(take_points(batch, config.points, generator), config.augment, generator)
+            batch = take_points(batch, config.points, generator)
+            if replay is not None:
+                batch = concat_batches(batch, take_points(next(replay), config.points, generator))
+            batch = augment(batch, config.augment, generator)
             batch = batch.to(device())
             loss = total_loss(loss_terms(stepped(batch.points), batch), config.loss)
             optimiser.zero_grad()

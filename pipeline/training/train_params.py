@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Annotated, Literal, get_args
 
@@ -130,3 +131,12 @@ class FinetuneParams(Recipe):
 
     init: str
     """The checkpoint fine-tuned (its cues, widths and shrink are kept)."""
+    replay: str
+    """Shards folder whose train split is mixed into every step (the simulated shards: what the
+    init learnt stays in view)."""
+    replay_batch: Count = 12
+    """Samples of ``replay`` per step; 0: the recordings alone."""
+
+    def train_config(self, model: str) -> TrainConfig:
+        """The training loop's config for ``model``, the replay's share included."""
+        return dataclasses.replace(super().train_config(model), replay_batch=self.replay_batch)

@@ -8,8 +8,10 @@ import pytest
 import torch
 
 from pipeline.networks.architectures import build_model
+from pipeline.networks.losses import LossWeights
+from pipeline.networks.targets import Batch, concat_batches
 from pipeline.shards import DatasetWriter, Provenance
-from pipeline.training.loop import TrainConfig, train
+from pipeline.training.loop import TrainConfig, batches, evaluate_loss, iterate_batches, train
 from tests.shards.helpers import DIMS, sample_rows
 
 
@@ -57,3 +59,32 @@ def test_an_average_of_the_weights_is_what_training_keeps(tmp_path: Path) -> Non
     assert moved(slow) < 0.5 * moved(raw)
     assert moved(slow) < moved(quick) < 1.5 * moved(raw)
     assert any(not torch.equal(raw[k], quick[k]) for k in raw)
+
+
+def test_replayed_samples_are_learnt_beside_the_fine_tuning_data(tmp_path: Path) -> None:
+    data = _tiny_dataset(tmp_path / "recordings")
+    provenance = Provenance(inputs={}, params={}, git_commit="test")
+    sim_rows = sample_rows(16, seed=2)
+    for row in sim_rows:  # what the fine-tuning data never shows: every axis along y
+        for joint in row["oksm"]["joints"]:
+            joint["direction"] = [0.0, 1.0, 0.0]
+    with DatasetWriter(tmp_path / "sim", "sequence", DIMS, provenance) as writer:
+        writer.write_rows("train", sim_rows)
+    config = TrainConfig(model="pokenet", epochs=5, batch_size=4, points=16, replay_batch=4)
+    replayed = train(_tiny_model(), config, data, None, replay_root=tmp_path / "sim")[0]
+    alone = train(_tiny_model(), config, data, None)[0]  # no replay root: the recordings alone
+    again = train(_tiny_model(), config, data, None, replay_root=tmp_path / "sim")[0]
+    on_sim = batches(tmp_path / "sim", "train", 16, False, 0)
+    weights = LossWeights()
+    replayed_deg = evaluate_loss(replayed, on_sim, weights, 16)["direction_deg"]
+    assert replayed_deg < evaluate_loss(alone, on_sim, weights, 16)["direction_deg"] - 10.0
+    assert evaluate_loss(again, on_sim, weights, 16)["direction_deg"] == replayed_deg  # seeded, replay too
+
+
+def test_two_batches_join_sample_by_sample(tmp_path: Path) -> None:
+    stream = batches(_tiny_dataset(tmp_path), "train", 2, False, 0)
+    first, second = next(iter(iterate_batches(stream))), next(iter(iterate_batches(stream)))
+    second = Batch(**{**vars(second), "points": second.points + 1.0, "point_link": None})
+    joined = concat_batches(first, second)
+    assert joined.points.shape[0] == 4 and joined.directions.shape[0] == 4 and joined.point_link is None
+    assert torch.equal(joined.points[2:], second.points) and torch.equal(joined.dof[:2], first.dof)
