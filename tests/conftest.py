@@ -11,6 +11,7 @@ import pytest
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.oksm import OKSM, Joint
 from pipeline.params import realdata_root
+from pipeline.vulkan import use_checkout_vulkan
 from pipeline.workers.ray_actors import set_local_environment
 
 set_local_environment()  # before any test imports Ray: a local Ray stays on loopback
@@ -62,5 +63,7 @@ def make_oksm(
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    """torch's kernels pinned as the stages pin them, so tests train what the stages would."""
+    """torch's kernels pinned as the stages pin them, so tests train what the stages would, and
+    SAPIEN given the checkout's software Vulkan driver as the stages find it."""
     pin_cpu_kernels()
+    use_checkout_vulkan()

@@ -110,12 +110,21 @@ def _static(poses: list[Array | None], layout: Array) -> list[Array | None]:
 def _base_corners(
     track: PartTrack, base_poses: list[Array | None], valid: NDArray[np.bool_]
 ) -> list[dict[int, Array]]:
-    """The track's triangulated corners per frame in the base frame ({} where none or no base)."""
+    """The track's corners per frame in the base frame ({} where the part or the base is unseen):
+    the triangulated ones, else (a pose from one camera's PnP) the layout moved by the pose. A
+    door's last degrees are often seen by one camera only; without them the arc was too short
+    to place the hinge (15 mm off on one default session)."""
     seen: list[dict[int, Array]] = []
     for t, ok in enumerate(valid):
-        corners = track.corners[t] if ok and t < len(track.corners) else {}
-        back = invert(_known(base_poses[t])) if corners else None
-        seen.append({i: transform_points(back, c) for i, c in corners.items()} if back is not None else {})
+        if not ok:
+            seen.append({})
+            continue
+        corners = track.corners[t] if t < len(track.corners) else {}
+        if not corners:
+            pose = _known(track.poses[t])
+            corners = {i: transform_points(pose, c) for i, c in track.layout.items()}
+        back = invert(_known(base_poses[t]))
+        seen.append({i: transform_points(back, c) for i, c in corners.items()})
     return seen
 
 
