@@ -1,4 +1,4 @@
-"""A joint's axis refined on the triangulated marker corners themselves.
+"""A joint's axis refined on the marker corners themselves.
 
 The pose fit sees one pose per frame, each from whichever of the part's markers are seen; when
 that set changes (markers turning out of view as a flap opens) the poses jump by the error of
@@ -25,7 +25,7 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class CornerObservations:
-    """A part's triangulated corners in the base frame, flattened over frames and markers."""
+    """A part's marker corners in the base frame, flattened over frames and markers."""
 
     frame: NDArray[np.intp]
     """Index into the joint's states of each observed corner."""

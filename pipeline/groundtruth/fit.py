@@ -8,7 +8,7 @@ states span less than 4 degrees or 2 cm while it is seen is no joint either ("st
 part seen only while closed gives a near-static track, on which model selection may pick a
 hinge by a hair. A joint whose evidence is too weak (``JointEvidence``) is reported as
 uncertain and left out of the OKSM rather than guessed. A joint that stands has its axis
-refined on the part's triangulated marker corners (``corner_fit``).
+refined on the part's marker corners (``corner_fit``).
 """
 
 from __future__ import annotations
@@ -111,9 +111,8 @@ def _base_corners(
     track: PartTrack, base_poses: list[Array | None], valid: NDArray[np.bool_]
 ) -> list[dict[int, Array]]:
     """The track's corners per frame in the base frame ({} where the part or the base is unseen):
-    the triangulated ones, else (a pose from one camera's PnP) the layout moved by the pose. A
-    door's last degrees are often seen by one camera only; without them the arc was too short
-    to place the hinge (15 mm off on one default session)."""
+    the triangulated ones, else (a pose from one camera's PnP) the layout moved by the pose: a
+    door's last degrees are often seen by one camera only, and the arc without them is short."""
     seen: list[dict[int, Array]] = []
     for t, ok in enumerate(valid):
         if not ok:
