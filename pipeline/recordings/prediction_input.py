@@ -2,10 +2,12 @@
 
 Nothing here reads markers or truth. The object is found in camera 1's first frame (the
 cameras stand still): the floor and the walls (``clouds.floor``) are removed, the rest is
-clustered (open3d DBSCAN), and the cluster holding most of what moves during the
+clustered (open3d DBSCAN, 3 cm reach), and the cluster holding most of what moves during the
 demonstration (depth changed between the first and the last frame) is the object, else the
-one nearest the image centre. Its bounding box, grown by ``margin`` so that opening parts
-stay inside, cuts every frame; a box wider than
+one nearest the image centre. Clustered again at 1.5 cm, it keeps the piece that moves: clutter
+a marker card or a part comes within 3 cm of is cut off. Its bounding box, grown by
+``margin`` so that opening parts stay inside, cuts every frame, and of each frame the 1.5 cm
+clusters that come within 1.5 cm of the object's frame-0 points are kept; a box wider than
 ``MAX_CROP_M`` is refused (walls or clutter taken for the object).
 ``frames`` frames evenly spread over the recording are farthest-point sampled to ``points``
 points each. A hand in the scene stays in the cloud, as in the simulated samples (``hand_in_cloud``).
@@ -71,6 +73,11 @@ def camera1_depths(
 
 #: The widest object crop believed (m): more than the largest kitchen object, opened.
 MAX_CROP_M = 2.5
+#: DBSCAN reach (m) that finds the object: its parts stay one cluster across their gaps.
+OBJECT_REACH_M = 0.03
+#: DBSCAN reach (m) that cuts the object off what it touches: on the 1 cm grid, face and edge
+#: neighbours only, so that clutter 2 cm from a marker card is no longer part of the object.
+CUT_REACH_M = 0.015
 
 
 def above_floor(cloud: Array, plane: Array | None, clearance: float = 0.015) -> Array:
@@ -111,6 +118,10 @@ def _object_crop(
         candidates = labels >= 0
         chosen = labels[candidates][int(np.argmin(off_axis[candidates]))]
     cluster = xyz[labels == chosen]
+    fine = _grid_labels(cluster, CUT_REACH_M, 5)
+    piece = _moving_cluster(cluster, fine, off_walls(above_floor(moved[0], plane), walls))
+    if piece is not None:
+        cluster = cluster[fine == piece]
     low, high = cluster.min(axis=0), cluster.max(axis=0)
     grow = margin * (high - low).max()
     span = float((high - low).max())
@@ -123,16 +134,24 @@ def _object_crop(
     return ObjectCrop(low - grow, high + grow, cluster, walls)
 
 
-def _clusters(xyz: Array) -> tuple[Array, NDArray[np.int64]]:
-    """``xyz`` on a 1 cm grid and its DBSCAN labels (3 cm reach; -1: noise)."""
-    sparse = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(xyz)).voxel_down_sample(0.01)
-    return np.asarray(sparse.points), np.asarray(sparse.cluster_dbscan(eps=0.03, min_points=10))
+def _clusters(
+    xyz: Array, reach: float = OBJECT_REACH_M, min_points: int = 10
+) -> tuple[Array, NDArray[np.int64]]:
+    """``xyz`` on a 1 cm grid and its DBSCAN labels (-1: noise)."""
+    grid = np.asarray(o3d.geometry.PointCloud(o3d.utility.Vector3dVector(xyz)).voxel_down_sample(0.01).points)
+    return grid, _grid_labels(grid, reach, min_points)
 
 
-def touching(xyz: Array, core: Array, reach: float = 0.03) -> Array:
-    """The points of ``xyz`` in clusters that come within ``reach`` of the points ``core``: the
-    object as it opens and what holds it (a hand), without clutter standing apart."""
-    grid, labels = _clusters(xyz)
+def _grid_labels(grid: Array, reach: float, min_points: int) -> NDArray[np.int64]:
+    """DBSCAN labels of points already on the 1 cm grid (open3d; -1: noise)."""
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(grid))
+    return np.asarray(cloud.cluster_dbscan(eps=reach, min_points=min_points))
+
+
+def touching(xyz: Array, core: Array, reach: float = CUT_REACH_M) -> Array:
+    """The points of ``xyz`` in clusters (``CUT_REACH_M``) that come within ``reach`` of the
+    points ``core``: the object as it opens and what holds it (a hand), without clutter."""
+    grid, labels = _clusters(xyz, CUT_REACH_M, 5)
     if not len(grid):
         return xyz
     distance, _ = cKDTree(core).query(grid, distance_upper_bound=reach)
