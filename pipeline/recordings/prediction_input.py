@@ -112,14 +112,15 @@ def _object_crop(
     xyz, labels = _clusters(scene)
     if (labels >= 0).sum() == 0:
         raise RecordingError(source, "no object found in front of camera 1 (no point cluster)")
-    chosen = _moving_cluster(xyz, labels, off_walls(above_floor(moved[0], plane), walls))
+    moving = off_walls(above_floor(moved[0], plane), walls)
+    chosen = _moving_cluster(xyz, labels, moving)
     if chosen is None:
         off_axis = np.hypot(xyz[:, 0] / xyz[:, 2], xyz[:, 1] / xyz[:, 2])
         candidates = labels >= 0
         chosen = labels[candidates][int(np.argmin(off_axis[candidates]))]
     cluster = xyz[labels == chosen]
     fine = _grid_labels(cluster, CUT_REACH_M, 5)
-    piece = _moving_cluster(cluster, fine, off_walls(above_floor(moved[0], plane), walls))
+    piece = _moving_cluster(cluster, fine, moving)
     if piece is not None:
         cluster = cluster[fine == piece]
     low, high = cluster.min(axis=0), cluster.max(axis=0)
