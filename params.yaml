@@ -227,7 +227,9 @@ evaluate:
                                #   means): a score owes less to the points drawn
   mirror: true                 # each subset also seen mirrored left to right (as training does half the time), the
                                #   prediction turned back and combined: two mirrored draws cost four plain ones and do better
-  unshrunk: [pokenet, gru]     # also scored with the direction shrink off (<model>_unshrunk): what it buys
+  unshrunk: [pokenet, gru]     # also scored with the direction shrink and the turn check off (<model>_unshrunk): what they buy
+  turn_check: true             # a one-joint prediction's hinge moved onto the object axis its points keep their spread
+                               #   along while the part turns, when the predicted one drifts 1.5x more (pipeline/clouds/turn_axes.py)
   featured: pokenet            # the model drawn in the sample pictures
   metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares
   table: reports/results.md
@@ -241,6 +243,7 @@ plan:
   partnet_per_category: 2      # PartNet-Mobility test objects per category (seen and unseen), one sample each
   draws: 2                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
   mirror: true                 # each also seen mirrored, as evaluate.mirror
+  turn_check: true             # a one-joint prediction's hinge checked against the clouds, as evaluate.turn_check
   robot:
     urdf: robots/sawyer/sawyer.urdf  # under realdata
     end_effector: right_gripper_tip

@@ -34,9 +34,9 @@ def main() -> None:
     from pipeline.clouds.pinhole import backproject
     from pipeline.evaluation.evaluate_params import EvaluateParams
     from pipeline.kernels import pin_cpu_kernels
-    from pipeline.networks.predict import predict
     from pipeline.oksm import oksm_from_dict
     from pipeline.params import default_of
+    from pipeline.recording_commands import recording_oksm
     from pipeline.recordings.prediction_input import camera1_depths, object_points, recording_input
     from pipeline.recordings.writers import SUFFIX
     from pipeline.scoring.comparison import direction_error_deg, position_error_cm
@@ -73,19 +73,17 @@ def main() -> None:
         ious.append(iou)
         for path, model, card in models:
             points = trained_points(card)
-            name, category, source = [folder.name], [truth["category"]], ["prediction"]
             sample = samples[points]
-            oksm = predict(
+            oksm = recording_oksm(  # as ``oksm predict`` sees a recording
                 model,
-                sample.points[None],
-                name,
-                category,
-                source,
+                sample,
+                folder.name,
+                truth["category"],
                 points,
-                camera_poses=sample.camera_pose[None],
-                draws=default_of(EvaluateParams, "draws"),  # as ``oksm predict`` sees a recording
-                mirror=default_of(EvaluateParams, "mirror"),
-            )[0]
+                default_of(EvaluateParams, "draws"),
+                default_of(EvaluateParams, "mirror"),
+                default_of(EvaluateParams, "turn_check"),
+            )
             row = scores[path]
             row["count"].append(float(oksm.dof == true_oksm.dof))
             model_name = f"{path.parent.parent.name}/{path.parent.name}"

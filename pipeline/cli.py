@@ -198,7 +198,15 @@ def _evaluate(args: argparse.Namespace) -> int:
         except (ValueError, FileNotFoundError) as error:
             print(f"error: {error}", file=sys.stderr)
             return 2
-        results = evaluate(predictor, test_set, points, draws=args.draws, seed=args.seed, mirror=args.mirror)
+        results = evaluate(
+            predictor,
+            test_set,
+            points,
+            draws=args.draws,
+            seed=args.seed,
+            mirror=args.mirror,
+            turn_check=args.turn_check,
+        )
         metrics[name] = {args.split: summarize(r.comparison for r in results)}
         evaluated[name] = results
         print(f"{name}: {len(results)} samples of {args.data}/{args.split}", file=sys.stderr)
@@ -227,6 +235,12 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
         action=argparse.BooleanOptionalAction,
         default=default_of(EvaluateParams, "mirror"),
         help="also see each subset mirrored left to right, the predictions combined",
+    )
+    parser.add_argument(
+        "--turn-check",
+        action=argparse.BooleanOptionalAction,
+        default=default_of(EvaluateParams, "turn_check"),
+        help="move a one-joint prediction's hinge onto the object axis the clouds turn about",
     )
 
 

@@ -7,9 +7,15 @@ import json
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from torch import nn
+
+    from pipeline.oksm import OKSM
+    from pipeline.recordings.prediction_input import RecordingInput
 
 
 def _inspect(args: argparse.Namespace) -> int:
@@ -62,9 +68,42 @@ def _rig(args: argparse.Namespace) -> int:
     return 0
 
 
+def recording_oksm(
+    model: nn.Module,
+    sample: RecordingInput,
+    name: str,
+    category: str,
+    points: int,
+    draws: int,
+    mirror: bool,
+    turn_check: bool,
+) -> OKSM:
+    """The OKSM ``model`` predicts for a recording's ``sample`` (``recording_input``), seeing
+    ``points`` a frame in ``draws`` subsets (each also mirrored with ``mirror``); with
+    ``turn_check`` a one-joint prediction's hinge is checked against the clouds."""
+    from pipeline.clouds.turn_axes import checked_turn_axis
+    from pipeline.networks.predict import predict
+    from pipeline.networks.targets import object_frame
+
+    oksm = predict(
+        model,
+        sample.points[None],
+        [name],
+        [category],
+        ["prediction"],
+        points,
+        camera_poses=sample.camera_pose[None],
+        draws=draws,
+        mirror=mirror,
+    )[0]
+    if turn_check:
+        cloud = np.asarray(sample.points, np.float64)
+        oksm = checked_turn_axis(oksm, cloud, object_frame(sample.camera_pose, cloud))
+    return oksm
+
+
 def _predict(args: argparse.Namespace) -> int:
     from pipeline.evaluation.results import plot_oksm
-    from pipeline.networks.predict import predict
     from pipeline.oksm import save_json
     from pipeline.recordings.formats import RecordingError
     from pipeline.recordings.ingest import IngestConfig
@@ -86,17 +125,9 @@ def _predict(args: argparse.Namespace) -> int:
         print(f"error: {error}", file=sys.stderr)
         return 1
     name = Path(args.recording).name.split(".")[0] or "recording"
-    oksm = predict(
-        model,
-        sample.points[None],
-        [name],
-        [args.category],
-        ["prediction"],
-        points,
-        camera_poses=sample.camera_pose[None],
-        draws=args.draws,
-        mirror=args.mirror,
-    )[0]
+    oksm = recording_oksm(
+        model, sample, name, args.category, points, args.draws, args.mirror, args.turn_check
+    )
     out = Path(args.out)
     save_json(oksm, out / f"{name}.oksm.json")
     plot_oksm(

@@ -35,19 +35,20 @@ log = logging.getLogger("evaluate")
 
 def _predictors(
     models: dict[str, str], points: int | None, unshrunk: tuple[str, ...]
-) -> Iterator[tuple[str, nn.Module | str, int]]:
-    """Each model (points null: as many as it was trained on), and after each one named in
-    ``unshrunk`` the same weights with the direction shrink off (``<name>_unshrunk``): what the
-    shrink toward the object frame's axes buys, measured on the same samples."""
+) -> Iterator[tuple[str, nn.Module | str, int, bool]]:
+    """Each model (points null: as many as it was trained on) with the turn check, and after
+    each one named in ``unshrunk`` the same weights with the direction shrink and the turn
+    check off (``<name>_unshrunk``): what the pulls toward the object frame's axes buy,
+    measured on the same samples."""
     for name, source in models.items():
         predictor, seen = load_predictor(source, points)
-        yield name, predictor, seen
+        yield name, predictor, seen, True
         if name in unshrunk:
             if not isinstance(predictor, nn.Module) or not hasattr(predictor, "direction_shrink"):
                 raise SystemExit(f"params.yaml: evaluate.unshrunk: {name} has no direction shrink")
             plain = copy.deepcopy(predictor)
             plain.get_buffer("direction_shrink").fill_(0.0)  # a buffer: the weights stay as trained
-            yield f"{name}_unshrunk", plain, seen
+            yield f"{name}_unshrunk", plain, seen, False
 
 
 def main() -> None:
@@ -55,10 +56,13 @@ def main() -> None:
     sets = default_test_sets(params.sim, params.real, params.held_out)
     metrics: dict[str, dict[str, object]] = {}
     results: dict[str, dict[str, list[Evaluated]]] = {s.name: {} for s in sets}
-    for name, predictor, points in _predictors(params.models, params.points, params.unshrunk):
+    for name, predictor, points, pulled in _predictors(params.models, params.points, params.unshrunk):
         metrics[name] = {}
+        check = params.turn_check and pulled
         for test_set in sets:
-            evaluated = evaluate(predictor, test_set, points, draws=params.draws, mirror=params.mirror)
+            evaluated = evaluate(
+                predictor, test_set, points, draws=params.draws, mirror=params.mirror, turn_check=check
+            )
             results[test_set.name][name] = evaluated
             metrics[name][test_set.name] = summarize(e.comparison for e in evaluated)
             overall = metrics[name][test_set.name]["overall"]  # type: ignore[index]

@@ -19,8 +19,10 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.clouds.turn_axes import checked_turn_axis
 from pipeline.io import atomic_write_text, staged_folder
 from pipeline.networks.predict import predict
+from pipeline.networks.targets import object_frame
 from pipeline.planning.execution_pictures import save_sequence
 from pipeline.planning.plan_params import PlanParams
 from pipeline.planning.trial import PLANS, TrialConfig, report, run_trials, summarise_sources
@@ -94,6 +96,10 @@ def main() -> None:
             draws=params.draws,
             mirror=params.mirror,
         )
+        if params.turn_check:
+            points = np.asarray(row["points"], np.float64)
+            pose = np.asarray(row["camera_pose"], np.float64).reshape(4, 4)
+            oksm[0] = checked_turn_axis(oksm[0], points, object_frame(pose, points, float(row["front_yaw"])))
         predicted[str(row["sample_id"])] = oksm[0]
     config = TrialConfig(
         robot=params.robot_config(stage.realdata),

@@ -40,7 +40,10 @@ class EvaluateParams:
     mirror: bool = True
     """Each subset also seen mirrored left to right, the prediction turned back and combined."""
     unshrunk: tuple[str, ...] = field(default=("pokenet", "gru"))
-    """Models also scored with the direction shrink off (``<model>_unshrunk``)."""
+    """Models also scored with the direction shrink and the turn check off (``<model>_unshrunk``)."""
+    turn_check: bool = True
+    """A one-joint prediction's hinge moved onto the object frame's axis the clouds turn about
+    (``clouds.turn_axes``), every model but the ``_unshrunk`` ones."""
 
     @model_validator(mode="after")
     def _named_models(self) -> EvaluateParams:

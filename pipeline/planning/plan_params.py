@@ -54,6 +54,8 @@ class PlanParams:
     """Point subsets the model sees of each object, predictions combined."""
     mirror: bool = True
     """Each also seen mirrored, as ``evaluate.mirror``."""
+    turn_check: bool = True
+    """A one-joint prediction's hinge checked against the clouds, as ``evaluate.turn_check``."""
     step_deg: Positive = 1.0
     """Arc step of a revolute joint, degrees."""
     step_m: Positive = 0.01
