@@ -12,7 +12,8 @@ milliseconds per sequence at batch 1 on the CPU (goal <= 20 ms), the model alone
 the input's preparation (object frame, front estimate, normalisation: ``make_batch``, the
 front estimated as for a raw recording since the row's stored ``front_yaw`` is left out), and
 as the evaluate stage scores a sample (``predict`` with the params' ``evaluate.draws`` and
-``evaluate.mirror``: that many views of the sample in one batch, and the OKSMs made from them).
+``evaluate.mirror``: that many views of the sample in one batch, the OKSMs made from them,
+and the turn check on the object frame estimated again, as ``oksm predict`` does).
 Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder used
 until 2026-12-18) against ``max`` (what it uses now), side by side on Pokenet's per-point
 features of one batch (reports/timings.md, "Training benchmark, by date"); and Pokenet's training rate
@@ -28,12 +29,13 @@ import time
 import numpy as np
 import torch
 
+from pipeline.clouds.turn_axes import checked_turn_axis
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.networks.architectures import build_model, with_motion
 from pipeline.networks.augment import augment
 from pipeline.networks.losses import LossWeights, loss_terms, total_loss
 from pipeline.networks.predict import predict
-from pipeline.networks.targets import BATCH_COLUMNS, Batch, make_batch, take_points
+from pipeline.networks.targets import BATCH_COLUMNS, Batch, make_batch, object_frame, take_points
 from pipeline.params import load_params, read_block
 from pipeline.shards.torch_dataset import ShardStream
 from pipeline.training.jobs import new_model
@@ -130,6 +132,7 @@ def main() -> None:
     )
     row = next(iter(stream))
     raw, pose = np.asarray(row["points"], np.float32), np.asarray(row["camera_pose"])
+    cloud = raw.astype(np.float64)
     worst_ratio, worst_ms = float("inf"), 0.0
     encoder = params.encoder
     for kind in ("pokenet", "gru", "screwnet"):
@@ -153,7 +156,8 @@ def main() -> None:
         start = time.perf_counter()
         names = (["a"], ["?"], ["prediction"])  # object, category, source: not read by the model
         for _ in range(runs):
-            predict(model, raw, *names, config.points, None, pose, draws=draws, mirror=mirror)
+            oksm = predict(model, raw, *names, config.points, None, pose, draws=draws, mirror=mirror)[0]
+            checked_turn_axis(oksm, cloud, object_frame(pose.reshape(4, 4), cloud))  # as ``oksm predict``
         scored_ms = (time.perf_counter() - start) / runs * 1000
         worst_ratio, worst_ms = min(worst_ratio, loading / training), max(worst_ms, full_ms)
         rates = f"{kind:<10} {training:16.0f} {loading / training:13.1f}"

@@ -4,7 +4,7 @@ Every point of a part turning about an axis keeps its coordinate along that axis
 that stand still keep theirs, so the points' distribution along the true axis stays put from
 one frame to the next (sampling, noise and what comes into view aside), while along an axis
 across it, it drifts. ``turn_spread`` measures that drift (the 1-D Wasserstein distance between
-consecutive frames, scipy); ``checked_turn_axis`` moves the hinge of a one-joint prediction onto
+consecutive frames); ``checked_turn_axis`` moves the hinge of a one-joint prediction onto
 the object frame's axis that drifts least when the predicted one drifts ``ratio`` times more: a
 door's vertical hinge read as a flap's horizontal one. With several joints the frames would have
 to be shared out among them by the predicted states, and that made the check worse
@@ -18,7 +18,6 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
-from scipy.stats import wasserstein_distance
 
 from pipeline.oksm import OKSM, Joint, JointType
 
@@ -30,20 +29,25 @@ TURN_RATIO = 1.5
 MIN_MOVE_DEG = 10.0
 #: Distance (m) to the frame before beyond which a point counts as moved (the swing's sense).
 MOVED_M = 0.01
+#: Frame steps the swing's sense is read from (those the predicted states turn most).
+SWING_PAIRS = 3
 
 
 def turn_spread(points: Array, axis: Array) -> float:
     """Mean 1-D Wasserstein distance (m) between consecutive frames of ``points`` ((T, N, 3))
-    projected on unit ``axis``."""
-    along = points @ axis
-    return float(np.mean([wasserstein_distance(along[t], along[t - 1]) for t in range(1, len(along))]))
+    projected on unit ``axis``: between two samples of N values, the mean gap between their
+    sorted values (``scipy.stats.wasserstein_distance``'s, at a fraction of its time)."""
+    along = np.sort(points @ axis, axis=1)
+    return float(np.mean(np.abs(np.diff(along, axis=0))))
 
 
 def swing_sign(joint: Joint, axis: Array, points: Array) -> float:
     """+1 or -1: the sense of ``axis`` (through ``joint.position``) in which the points that
-    moved between frames ((T, N, 3)) swing as ``joint``'s states grow."""
+    moved between frames ((T, N, 3)) swing as ``joint``'s states grow, over the
+    ``SWING_PAIRS`` steps of largest predicted turn."""
+    steps = np.abs(np.diff(np.asarray(joint.states, np.float64)))
     total = 0.0
-    for t in range(1, len(points)):
+    for t in np.argsort(-steps, kind="stable")[:SWING_PAIRS] + 1:
         distance, nearest = cKDTree(points[t - 1]).query(points[t])
         moved = distance > MOVED_M
         if moved.any():

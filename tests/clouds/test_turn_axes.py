@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
+from scipy.stats import wasserstein_distance
 
 from pipeline.clouds.turn_axes import checked_turn_axis, turn_spread
 from pipeline.oksm import OKSM, Joint
@@ -67,6 +69,10 @@ def _angle_deg(a: Array, b: Array) -> float:
 
 def test_the_points_keep_their_spread_along_the_axis_they_turn_about() -> None:
     points, _ = _door()
+    axis = np.array([0.3, -0.4, 0.5]) / np.linalg.norm([0.3, -0.4, 0.5])
+    along = points @ axis
+    expected = np.mean([wasserstein_distance(along[t], along[t - 1]) for t in range(1, FRAMES)])
+    assert turn_spread(points, axis) == pytest.approx(expected, rel=1e-9)  # scipy's distance
     along_hinge = turn_spread(points, np.array([0.0, 0.0, 1.0]))
     assert along_hinge < 0.3 * min(turn_spread(points, np.array(a, float)) for a in ([1, 0, 0], [0, 1, 0]))
 
