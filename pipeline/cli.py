@@ -227,7 +227,7 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 
 def _add_draw_options(parser: argparse.ArgumentParser) -> None:
-    """How a model sees each sample: point subsets, and each also mirrored (``predict``)."""
+    """How a model sees each sample: point subsets, each also mirrored (``predict``), and the turn check."""
     draws = default_of(EvaluateParams, "draws")
     parser.add_argument("--draws", type=int, default=draws, help="point subsets a frame, combined")
     parser.add_argument(
