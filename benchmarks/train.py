@@ -132,7 +132,7 @@ def main() -> None:
     )
     row = next(iter(stream))
     raw, pose = np.asarray(row["points"], np.float32), np.asarray(row["camera_pose"])
-    cloud = raw.astype(np.float64)
+    cloud = raw[0].astype(np.float64)  # the one sample of the batch
     worst_ratio, worst_ms = float("inf"), 0.0
     encoder = params.encoder
     for kind in ("pokenet", "gru", "screwnet"):
