@@ -13,7 +13,7 @@ the input's preparation (object frame, front estimate, normalisation: ``make_bat
 front estimated as for a raw recording since the row's stored ``front_yaw`` is left out), and
 as the evaluate stage scores a sample (``predict`` with the params' ``evaluate.draws`` and
 ``evaluate.mirror``: that many views of the sample in one batch, the OKSMs made from them,
-and the turn check on the object frame estimated again, as ``oksm predict`` does).
+and the turn check on its object frame).
 Last, the PointNet pooling's forward and backward pass with ``amax`` (what the encoder used
 until 2026-12-18) against ``max`` (what it uses now), side by side on Pokenet's per-point
 features of one batch (reports/timings.md, "Training benchmark, by date"); and Pokenet's training rate
@@ -30,6 +30,7 @@ import numpy as np
 import torch
 
 from pipeline.clouds.turn_axes import checked_turn_axis
+from pipeline.geometry.front import sequence_front_yaw
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.networks.architectures import build_model, with_motion
 from pipeline.networks.augment import augment
@@ -155,9 +156,12 @@ def main() -> None:
         full_ms = (time.perf_counter() - start) / runs * 1000
         start = time.perf_counter()
         names = (["a"], ["?"], ["prediction"])  # object, category, source: not read by the model
-        for _ in range(runs):
-            oksm = predict(model, raw, *names, config.points, None, pose, draws=draws, mirror=mirror)[0]
-            checked_turn_axis(oksm, cloud, object_frame(pose.reshape(4, 4), cloud))  # as ``oksm predict``
+        for _ in range(runs):  # as ``oksm predict``: the front estimated once, for the model and the check
+            yaw = sequence_front_yaw(raw[0], pose[0])
+            oksm = predict(
+                model, raw, *names, config.points, None, pose, np.array([yaw]), draws=draws, mirror=mirror
+            )[0]
+            checked_turn_axis(oksm, cloud, object_frame(pose.reshape(4, 4), cloud, yaw))
         scored_ms = (time.perf_counter() - start) / runs * 1000
         worst_ratio, worst_ms = min(worst_ratio, loading / training), max(worst_ms, full_ms)
         rates = f"{kind:<10} {training:16.0f} {loading / training:13.1f}"

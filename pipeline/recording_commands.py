@@ -80,11 +80,14 @@ def recording_oksm(
 ) -> OKSM:
     """The OKSM ``model`` predicts for a recording's ``sample`` (``recording_input``), seeing
     ``points`` a frame in ``draws`` subsets (each also mirrored with ``mirror``); with
-    ``turn_check`` a one-joint prediction's hinge is checked against the clouds."""
+    ``turn_check`` a one-joint prediction's hinge is checked against the clouds. The front is
+    estimated once, for the model's input and the check's object frame alike."""
     from pipeline.clouds.turn_axes import checked_turn_axis
+    from pipeline.geometry.front import sequence_front_yaw
     from pipeline.networks.predict import predict
     from pipeline.networks.targets import object_frame
 
+    yaw = sequence_front_yaw(sample.points, sample.camera_pose)  # what ``predict`` would estimate
     oksm = predict(
         model,
         sample.points[None],
@@ -93,12 +96,13 @@ def recording_oksm(
         ["prediction"],
         points,
         camera_poses=sample.camera_pose[None],
+        front_yaws=np.array([yaw]),
         draws=draws,
         mirror=mirror,
     )[0]
     if turn_check:
         cloud = np.asarray(sample.points, np.float64)
-        oksm = checked_turn_axis(oksm, cloud, object_frame(sample.camera_pose, cloud))
+        oksm = checked_turn_axis(oksm, cloud, object_frame(sample.camera_pose, cloud, yaw))
     return oksm
 
 
