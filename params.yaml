@@ -227,7 +227,9 @@ evaluate:
                                #   means): a score owes less to the points drawn
   mirror: true                 # each subset also seen mirrored left to right (as training does half the time), the
                                #   prediction turned back and combined: two mirrored draws cost four plain ones and do better
-  unshrunk: [pokenet, gru]     # also scored with the direction shrink and the turn check off (<model>_unshrunk): what they buy
+  unshrunk: [pokenet, gru]     # also scored with the direction shrink, the snap and the turn check off (<model>_unshrunk)
+  snap_deg: 30                 # a predicted direction this near an object-frame axis (degrees) put on it; hedges between
+                               #   two axes stay as predicted (pipeline/networks/frame_prior.py); 0: none
   turn_check: true             # a one-joint prediction's hinge moved onto the object axis its points keep their spread
                                #   along while the part turns, when the predicted one drifts 1.5x more (pipeline/clouds/turn_axes.py)
   featured: pokenet            # the model drawn in the sample pictures
@@ -243,6 +245,7 @@ plan:
   partnet_per_category: 2      # PartNet-Mobility test objects per category (seen and unseen), one sample each
   draws: 2                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
   mirror: true                 # each also seen mirrored, as evaluate.mirror
+  snap_deg: 30                 # directions this near an object-frame axis put on it, as evaluate.snap_deg
   turn_check: true             # a one-joint prediction's hinge checked against the clouds, as evaluate.turn_check
   robot:
     urdf: robots/sawyer/sawyer.urdf  # under realdata

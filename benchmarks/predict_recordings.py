@@ -34,6 +34,7 @@ def main() -> None:
     from pipeline.clouds.pinhole import backproject
     from pipeline.evaluation.evaluate_params import EvaluateParams
     from pipeline.kernels import pin_cpu_kernels
+    from pipeline.networks.frame_prior import FramePrior
     from pipeline.oksm import oksm_from_dict
     from pipeline.params import default_of
     from pipeline.recording_commands import recording_oksm
@@ -82,7 +83,7 @@ def main() -> None:
                 points,
                 default_of(EvaluateParams, "draws"),
                 default_of(EvaluateParams, "mirror"),
-                default_of(EvaluateParams, "turn_check"),
+                FramePrior(default_of(EvaluateParams, "snap_deg"), default_of(EvaluateParams, "turn_check")),
             )
             row = scores[path]
             row["count"].append(float(oksm.dof == true_oksm.dof))

@@ -164,6 +164,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         evaluate,
         load_predictor,
     )
+    from pipeline.networks.frame_prior import FramePrior
     from pipeline.scoring import paired_summary, summarize, write_metrics
     from pipeline.shards import ShardError
     from pipeline.shards.info import DatasetInfo
@@ -205,7 +206,7 @@ def _evaluate(args: argparse.Namespace) -> int:
             draws=args.draws,
             seed=args.seed,
             mirror=args.mirror,
-            turn_check=args.turn_check,
+            prior=FramePrior(args.snap_deg, args.turn_check),
         )
         metrics[name] = {args.split: summarize(r.comparison for r in results)}
         evaluated[name] = results
@@ -226,8 +227,17 @@ def _evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _snap_deg(text: str) -> float:
+    """``--snap-deg``: an angle in [0, 90] degrees."""
+    value = float(text)
+    if not 0.0 <= value <= 90.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 90] degrees, not {text}")
+    return value
+
+
 def _add_draw_options(parser: argparse.ArgumentParser) -> None:
-    """How a model sees each sample: point subsets, each also mirrored (``predict``), and the turn check."""
+    """How a model sees each sample: point subsets, each also mirrored (``predict``), then the
+    object frame's prior (``networks.frame_prior``)."""
     draws = default_of(EvaluateParams, "draws")
     parser.add_argument("--draws", type=int, default=draws, help="point subsets a frame, combined")
     parser.add_argument(
@@ -235,6 +245,12 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
         action=argparse.BooleanOptionalAction,
         default=default_of(EvaluateParams, "mirror"),
         help="also see each subset mirrored left to right, the predictions combined",
+    )
+    parser.add_argument(
+        "--snap-deg",
+        type=_snap_deg,
+        default=default_of(EvaluateParams, "snap_deg"),
+        help="put predicted directions this near an object-frame axis (degrees) on it; 0: none",
     )
     parser.add_argument(
         "--turn-check",

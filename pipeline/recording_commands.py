@@ -14,6 +14,7 @@ import numpy as np
 if TYPE_CHECKING:
     from torch import nn
 
+    from pipeline.networks.frame_prior import FramePrior
     from pipeline.oksm import OKSM
     from pipeline.recordings.prediction_input import RecordingInput
 
@@ -76,13 +77,12 @@ def recording_oksm(
     points: int,
     draws: int,
     mirror: bool,
-    turn_check: bool,
+    prior: FramePrior | None,
 ) -> OKSM:
     """The OKSM ``model`` predicts for a recording's ``sample`` (``recording_input``), seeing
-    ``points`` a frame in ``draws`` subsets (each also mirrored with ``mirror``); with
-    ``turn_check`` a one-joint prediction's hinge is checked against the clouds. The front is
-    estimated once, for the model's input and the check's object frame alike."""
-    from pipeline.clouds.turn_axes import checked_turn_axis
+    ``points`` a frame in ``draws`` subsets (each also mirrored with ``mirror``), then the
+    object frame's ``prior`` when one is given. The front is estimated once, for the model's
+    input and the prior's object frame alike."""
     from pipeline.geometry.front import sequence_front_yaw
     from pipeline.networks.predict import predict
     from pipeline.networks.targets import object_frame
@@ -100,14 +100,15 @@ def recording_oksm(
         draws=draws,
         mirror=mirror,
     )[0]
-    if turn_check:
+    if prior is not None:
         cloud = np.asarray(sample.points, np.float64)
-        oksm = checked_turn_axis(oksm, cloud, object_frame(sample.camera_pose, cloud, yaw))
+        oksm = prior.apply(oksm, cloud, object_frame(sample.camera_pose, cloud, yaw))
     return oksm
 
 
 def _predict(args: argparse.Namespace) -> int:
     from pipeline.evaluation.results import plot_oksm
+    from pipeline.networks.frame_prior import FramePrior
     from pipeline.oksm import save_json
     from pipeline.recordings.formats import RecordingError
     from pipeline.recordings.ingest import IngestConfig
@@ -129,9 +130,8 @@ def _predict(args: argparse.Namespace) -> int:
         print(f"error: {error}", file=sys.stderr)
         return 1
     name = Path(args.recording).name.split(".")[0] or "recording"
-    oksm = recording_oksm(
-        model, sample, name, args.category, points, args.draws, args.mirror, args.turn_check
-    )
+    prior = FramePrior(args.snap_deg, args.turn_check)
+    oksm = recording_oksm(model, sample, name, args.category, points, args.draws, args.mirror, prior)
     out = Path(args.out)
     save_json(oksm, out / f"{name}.oksm.json")
     plot_oksm(

@@ -19,7 +19,6 @@ from typing import Any
 
 import numpy as np
 
-from pipeline.clouds.turn_axes import checked_turn_axis
 from pipeline.io import atomic_write_text, staged_folder
 from pipeline.networks.predict import predict
 from pipeline.networks.targets import object_frame
@@ -82,6 +81,7 @@ def main() -> None:
     rows = chosen_rows(params.data, info.objects, per_category)
     rendered = info.provenance["params"]
     model, card = load_checkpoint(params.model)
+    prior = params.prior()
     predicted = {}
     for row in rows:
         oksm = predict(
@@ -96,10 +96,9 @@ def main() -> None:
             draws=params.draws,
             mirror=params.mirror,
         )
-        if params.turn_check:
-            points = np.asarray(row["points"], np.float64)
-            pose = np.asarray(row["camera_pose"], np.float64).reshape(4, 4)
-            oksm[0] = checked_turn_axis(oksm[0], points, object_frame(pose, points, float(row["front_yaw"])))
+        points = np.asarray(row["points"], np.float64)
+        pose = np.asarray(row["camera_pose"], np.float64).reshape(4, 4)
+        oksm[0] = prior.apply(oksm[0], points, object_frame(pose, points, float(row["front_yaw"])))
         predicted[str(row["sample_id"])] = oksm[0]
     config = TrialConfig(
         robot=params.robot_config(stage.realdata),

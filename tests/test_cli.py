@@ -147,6 +147,9 @@ def test_evaluate_scores_models_on_any_dataset_and_names_what_is_wrong(
     assert refusal in capsys.readouterr().err
     assert main(["evaluate", str(model), str(model), "--data", str(data)]) == 2
     assert "models named alike" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # argparse's refusal, exit status 2
+        main(["evaluate", str(model), "--data", str(data), "--snap-deg", "100"])
+    assert "--snap-deg: must be in [0, 90] degrees, not 100" in capsys.readouterr().err
     broken = tmp_path / "broken.pt"
     broken.write_bytes(b"not a checkpoint")
     assert main(["evaluate", str(broken), "--data", str(data)]) == 2

@@ -16,21 +16,11 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
+from pipeline.networks.frame_prior import nearest_frame_axis
 from pipeline.networks.targets import object_frame
 from pipeline.oksm import OKSM
 
 Array = NDArray[np.float64]
-
-
-def nearest_frame_axis(direction: Array, frame: Array) -> Array:
-    """The axis of ``frame`` ((3, 3), camera to object) nearest ``direction`` (camera frame,
-    unit), signed as ``direction`` and given in the camera frame."""
-    local = frame @ direction
-    axis = int(np.argmax(np.abs(local)))
-    snapped = np.zeros(3)
-    snapped[axis] = 1.0 if local[axis] >= 0 else -1.0
-    result: Array = frame.T @ snapped
-    return result
 
 
 def frame_axes_oksm(

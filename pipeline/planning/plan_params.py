@@ -8,6 +8,7 @@ from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field
 
+from pipeline.networks.frame_prior import SNAP_DEG, FramePrior
 from pipeline.planning.execute import ExecutionConfig
 from pipeline.planning.paths import PathConfig
 from pipeline.planning.robot import RobotConfig
@@ -54,6 +55,8 @@ class PlanParams:
     """Point subsets the model sees of each object, predictions combined."""
     mirror: bool = True
     """Each also seen mirrored, as ``evaluate.mirror``."""
+    snap_deg: Annotated[float, Field(ge=0.0, le=90.0)] = SNAP_DEG
+    """Predicted directions this near an object-frame axis put on it, as ``evaluate.snap_deg``."""
     turn_check: bool = True
     """A one-joint prediction's hinge checked against the clouds, as ``evaluate.turn_check``."""
     step_deg: Positive = 1.0
@@ -79,6 +82,10 @@ class PlanParams:
         """The robot as these params name it (its URDF under ``realdata``)."""
         urdf = str(realdata / self.robot.urdf)
         return RobotConfig(urdf=urdf, end_effector=self.robot.end_effector, home=self.robot.home)
+
+    def prior(self) -> FramePrior:
+        """The object frame's prior on the predicted OKSMs."""
+        return FramePrior(self.snap_deg, self.turn_check)
 
     def path_config(self) -> PathConfig:
         """How joint paths are stepped and how far."""

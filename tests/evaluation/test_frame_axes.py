@@ -7,7 +7,7 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from pipeline.evaluation.frame_axes import frame_axes_oksm, nearest_frame_axis
+from pipeline.evaluation.frame_axes import frame_axes_oksm
 from pipeline.networks.targets import object_frame
 from pipeline.oksm import OKSM
 from pipeline.scoring.comparison import compare
@@ -24,15 +24,6 @@ FRONT_YAW = math.radians(25.0)
 
 def _in_camera(local: np.ndarray, frame: np.ndarray) -> np.ndarray:
     return frame.T @ (local / np.linalg.norm(local))
-
-
-def test_an_axis_off_the_frame_is_turned_onto_its_nearest_axis_with_its_sign() -> None:
-    frame = object_frame(POSE, np.empty((0, 0, 3)), FRONT_YAW)
-    tilt = math.radians(0.5)
-    off_y = _in_camera(np.array([math.sin(tilt), -math.cos(tilt), 0.0]), frame)
-    snapped = nearest_frame_axis(off_y, frame)
-    np.testing.assert_allclose(snapped, -frame[1], atol=1e-12)  # frame's -y, in the camera frame
-    assert np.isclose(math.degrees(math.acos(snapped @ off_y)), 0.5)
 
 
 def test_the_reference_scores_each_axis_by_its_distance_to_the_frame() -> None:

@@ -1,0 +1,61 @@
+"""Clouds of a cabinet whose front panel turns, drawn fresh each frame as a farthest-point sample is."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from pipeline.oksm import OKSM, Joint
+
+Array = NDArray[np.float64]
+FRAMES = 10
+FRAME = np.eye(3)  # the object's axes are the camera's: x out of the front, z up
+
+
+def _grid(low: Array, span: Array, count: int, rng: np.random.Generator) -> Array:
+    """About ``count`` points spread evenly over a box (a farthest-point sample's even cover),
+    jittered by a quarter of their spacing."""
+    spacing = (np.prod(span[span > 0]) / count) ** (1.0 / np.count_nonzero(span))
+    axes = [np.arange(0.5, max(s / spacing, 1.0)) * spacing if s > 0 else np.zeros(1) for s in span]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    return low + grid + rng.uniform(-0.25, 0.25, grid.shape) * spacing * (span > 0)
+
+
+def _turning(axis: Array, hinge: Array, seed: int) -> tuple[Array, Array]:
+    """(T, N, 3) clouds of a cabinet's standing sides and a front panel (x = 0.3) turning about
+    ``axis`` through ``hinge``, each frame's points drawn anew with 2 mm noise; and the states (rad)."""
+    rng = np.random.default_rng(seed)
+    states = np.linspace(0.0, 1.2, FRAMES)
+    frames = []
+    for state in states:
+        side = _grid(np.array([-0.4, 0.0, 0.0]), np.array([0.7, 0.0, 0.8]), 250, rng)
+        top = _grid(np.array([-0.4, 0.0, 0.8]), np.array([0.7, 0.6, 0.0]), 250, rng)
+        panel = _grid(np.array([0.3, 0.0, 0.0]), np.array([0.0, 0.6, 0.8]), 300, rng)
+        turned = Rotation.from_rotvec(state * axis).apply(panel - hinge) + hinge
+        cloud = np.concatenate([side, top, turned])
+        frames.append(cloud + rng.normal(0.0, 0.002, cloud.shape))
+    count = min(len(f) for f in frames)
+    return np.stack([f[:count] for f in frames]), states
+
+
+def door_clouds(seed: int = 0) -> tuple[Array, Array]:
+    """A door on the front (x = 0.3), hinged on its left edge (y = 0), opening outwards."""
+    return _turning(np.array([0.0, 0.0, -1.0]), np.array([0.3, 0.0, 0.0]), seed)
+
+
+def flap_clouds(seed: int = 0) -> tuple[Array, Array]:
+    """A flap on the front hinged on its bottom edge (z = 0), falling open outwards."""
+    return _turning(np.array([0.0, 1.0, 0.0]), np.array([0.3, 0.0, 0.0]), seed)
+
+
+def one_hinge(direction: Array, states: Array, joints: int = 1) -> OKSM:
+    """A predicted cabinet OKSM of ``joints`` copies of one revolute joint hinged at the front's edge."""
+    joint = Joint.with_unit_direction(
+        type="revolute",
+        direction=direction,
+        position=np.array([0.3, 0.0, 0.0]),
+        states=states,
+        limits=(float(states.min()), float(states.max())),
+    )
+    return OKSM("cabinet", "storage_furniture", "prediction", len(states), (joint,) * joints)
