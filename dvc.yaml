@@ -261,6 +261,7 @@ stages:
       - pipeline/geometry
       - pipeline/networks
       - pipeline/oksm
+      - pipeline/refinement
       - pipeline/scoring
       - pipeline/shards
       - pipeline/training
@@ -297,6 +298,7 @@ stages:
       - pipeline/networks
       - pipeline/oksm
       - pipeline/planning
+      - pipeline/refinement
       - pipeline/scoring
       - pipeline/shards
       - pipeline/sim

@@ -227,11 +227,14 @@ evaluate:
                                #   means): a score owes less to the points drawn
   mirror: true                 # each subset also seen mirrored left to right (as training does half the time), the
                                #   prediction turned back and combined: two mirrored draws cost four plain ones and do better
-  unshrunk: [pokenet, gru]     # also scored with the direction shrink, the snap and the turn check off (<model>_unshrunk)
+  unshrunk: [pokenet, gru]     # also scored with the direction shrink and the refinement below off (<model>_unshrunk)
+  # The refinement after the network (pipeline/refinement), every model but the _unshrunk ones:
   snap_deg: 30                 # a predicted direction this near an object-frame axis (degrees) put on it; hedges between
-                               #   two axes stay as predicted (pipeline/networks/frame_prior.py); 0: none
+                               #   two axes stay as predicted; 0: none
   turn_check: true             # a one-joint prediction's hinge moved onto the object axis its points keep their spread
-                               #   along while the part turns, when the predicted one drifts 1.5x more (pipeline/clouds/turn_axes.py)
+                               #   along while the part turns, when the predicted one drifts 1.5x more
+  hinge_fit: true              # each predicted hinge line moved through the centre its part's moved points turn about
+                               #   in its frames (ICP of where the part was onto where it has gone, from the predicted turn)
   featured: pokenet            # the model drawn in the sample pictures
   metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares
   table: reports/results.md
@@ -247,6 +250,7 @@ plan:
   mirror: true                 # each also seen mirrored, as evaluate.mirror
   snap_deg: 30                 # directions this near an object-frame axis put on it, as evaluate.snap_deg
   turn_check: true             # a one-joint prediction's hinge checked against the clouds, as evaluate.turn_check
+  hinge_fit: true              # its line fitted to the clouds, as evaluate.hinge_fit
   robot:
     urdf: robots/sawyer/sawyer.urdf  # under realdata
     end_effector: right_gripper_tip

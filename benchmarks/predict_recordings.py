@@ -34,12 +34,12 @@ def main() -> None:
     from pipeline.clouds.pinhole import backproject
     from pipeline.evaluation.evaluate_params import EvaluateParams
     from pipeline.kernels import pin_cpu_kernels
-    from pipeline.networks.frame_prior import FramePrior
     from pipeline.oksm import oksm_from_dict
     from pipeline.params import default_of
     from pipeline.recording_commands import recording_oksm
     from pipeline.recordings.prediction_input import camera1_depths, object_points, recording_input
     from pipeline.recordings.writers import SUFFIX
+    from pipeline.refinement.refine import Refinement
     from pipeline.scoring.comparison import direction_error_deg, position_error_cm
     from pipeline.simrig.truth_surface import crop_scores, in_hand, true_surface
     from pipeline.training.loop import load_checkpoint
@@ -56,6 +56,7 @@ def main() -> None:
     scores: dict[Path, dict[str, list[float]]] = {
         path: {"count": [], "direction": [], "position": []} for path in args.models
     }
+    refinement = Refinement(*(default_of(EvaluateParams, k) for k in ("snap_deg", "turn_check", "hinge_fit")))
     for folder in sorted(p for p in args.sessions.iterdir() if (p / "rig.json").exists()):
         truth = json.loads((args.truth / f"{folder.name}.json").read_text())
         fmt = json.loads((folder / "rig.json").read_text())["format"]
@@ -83,7 +84,7 @@ def main() -> None:
                 points,
                 default_of(EvaluateParams, "draws"),
                 default_of(EvaluateParams, "mirror"),
-                FramePrior(default_of(EvaluateParams, "snap_deg"), default_of(EvaluateParams, "turn_check")),
+                refinement,
             )
             row = scores[path]
             row["count"].append(float(oksm.dof == true_oksm.dof))

@@ -33,11 +33,11 @@ from pipeline.geometry.front import sequence_front_yaw
 from pipeline.kernels import pin_cpu_kernels
 from pipeline.networks.architectures import build_model, with_motion
 from pipeline.networks.augment import augment
-from pipeline.networks.frame_prior import FramePrior
 from pipeline.networks.losses import LossWeights, loss_terms, total_loss
 from pipeline.networks.predict import predict
 from pipeline.networks.targets import BATCH_COLUMNS, Batch, make_batch, object_frame, take_points
 from pipeline.params import load_params, read_block
+from pipeline.refinement.refine import Refinement
 from pipeline.shards.torch_dataset import ShardStream
 from pipeline.training.jobs import new_model
 from pipeline.training.loop import TrainConfig, batches, iterate_batches
@@ -156,12 +156,12 @@ def main() -> None:
         full_ms = (time.perf_counter() - start) / runs * 1000
         start = time.perf_counter()
         names = (["a"], ["?"], ["prediction"])  # object, category, source: not read by the model
-        for _ in range(runs):  # as ``oksm predict``: the front estimated once, for the model and the prior
+        for _ in range(runs):  # as ``oksm predict``: the front estimated once, for model and refinement
             yaw = sequence_front_yaw(raw[0], pose[0])
             oksm = predict(
                 model, raw, *names, config.points, None, pose, np.array([yaw]), draws=draws, mirror=mirror
             )[0]
-            FramePrior().apply(oksm, cloud, object_frame(pose.reshape(4, 4), cloud, yaw))
+            Refinement().apply(oksm, cloud, object_frame(pose.reshape(4, 4), cloud, yaw))
         scored_ms = (time.perf_counter() - start) / runs * 1000
         worst_ratio, worst_ms = min(worst_ratio, loading / training), max(worst_ms, full_ms)
         rates = f"{kind:<10} {training:16.0f} {loading / training:13.1f}"

@@ -164,7 +164,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         evaluate,
         load_predictor,
     )
-    from pipeline.networks.frame_prior import FramePrior
+    from pipeline.refinement.refine import Refinement
     from pipeline.scoring import paired_summary, summarize, write_metrics
     from pipeline.shards import ShardError
     from pipeline.shards.info import DatasetInfo
@@ -206,7 +206,7 @@ def _evaluate(args: argparse.Namespace) -> int:
             draws=args.draws,
             seed=args.seed,
             mirror=args.mirror,
-            prior=FramePrior(args.snap_deg, args.turn_check),
+            refinement=Refinement(args.snap_deg, args.turn_check, args.hinge_fit),
         )
         metrics[name] = {args.split: summarize(r.comparison for r in results)}
         evaluated[name] = results
@@ -237,7 +237,7 @@ def _snap_deg(text: str) -> float:
 
 def _add_draw_options(parser: argparse.ArgumentParser) -> None:
     """How a model sees each sample: point subsets, each also mirrored (``predict``), then the
-    object frame's prior (``networks.frame_prior``)."""
+    refinement (``pipeline.refinement``)."""
     draws = default_of(EvaluateParams, "draws")
     parser.add_argument("--draws", type=int, default=draws, help="point subsets a frame, combined")
     parser.add_argument(
@@ -257,6 +257,12 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
         action=argparse.BooleanOptionalAction,
         default=default_of(EvaluateParams, "turn_check"),
         help="move a one-joint prediction's hinge onto the object axis the clouds turn about",
+    )
+    parser.add_argument(
+        "--hinge-fit",
+        action=argparse.BooleanOptionalAction,
+        default=default_of(EvaluateParams, "hinge_fit"),
+        help="move each predicted hinge line through the centre the clouds turn about",
     )
 
 

@@ -14,9 +14,9 @@ import numpy as np
 if TYPE_CHECKING:
     from torch import nn
 
-    from pipeline.networks.frame_prior import FramePrior
     from pipeline.oksm import OKSM
     from pipeline.recordings.prediction_input import RecordingInput
+    from pipeline.refinement.refine import Refinement
 
 
 def _inspect(args: argparse.Namespace) -> int:
@@ -77,12 +77,12 @@ def recording_oksm(
     points: int,
     draws: int,
     mirror: bool,
-    prior: FramePrior | None,
+    refinement: Refinement | None,
 ) -> OKSM:
     """The OKSM ``model`` predicts for a recording's ``sample`` (``recording_input``), seeing
-    ``points`` a frame in ``draws`` subsets (each also mirrored with ``mirror``), then the
-    object frame's ``prior`` when one is given. The front is estimated once, for the model's
-    input and the prior's object frame alike."""
+    ``points`` a frame in ``draws`` subsets (each also mirrored with ``mirror``), then
+    ``refinement`` when one is given. The front is estimated once, for the model's input and
+    the refinement's object frame alike."""
     from pipeline.geometry.front import sequence_front_yaw
     from pipeline.networks.predict import predict
     from pipeline.networks.targets import object_frame
@@ -100,19 +100,19 @@ def recording_oksm(
         draws=draws,
         mirror=mirror,
     )[0]
-    if prior is not None:
+    if refinement is not None:
         cloud = np.asarray(sample.points, np.float64)
-        oksm = prior.apply(oksm, cloud, object_frame(sample.camera_pose, cloud, yaw))
+        oksm = refinement.apply(oksm, cloud, object_frame(sample.camera_pose, cloud, yaw))
     return oksm
 
 
 def _predict(args: argparse.Namespace) -> int:
     from pipeline.evaluation.results import plot_oksm
-    from pipeline.networks.frame_prior import FramePrior
     from pipeline.oksm import save_json
     from pipeline.recordings.formats import RecordingError
     from pipeline.recordings.ingest import IngestConfig
     from pipeline.recordings.prediction_input import recording_input
+    from pipeline.refinement.refine import Refinement
     from pipeline.training.loop import load_checkpoint
     from pipeline.training.model_card import trained_points
 
@@ -130,8 +130,8 @@ def _predict(args: argparse.Namespace) -> int:
         print(f"error: {error}", file=sys.stderr)
         return 1
     name = Path(args.recording).name.split(".")[0] or "recording"
-    prior = FramePrior(args.snap_deg, args.turn_check)
-    oksm = recording_oksm(model, sample, name, args.category, points, args.draws, args.mirror, prior)
+    refinement = Refinement(args.snap_deg, args.turn_check, args.hinge_fit)
+    oksm = recording_oksm(model, sample, name, args.category, points, args.draws, args.mirror, refinement)
     out = Path(args.out)
     save_json(oksm, out / f"{name}.oksm.json")
     plot_oksm(

@@ -36,9 +36,9 @@ log = logging.getLogger("evaluate")
 def _predictors(
     models: dict[str, str], points: int | None, unshrunk: tuple[str, ...]
 ) -> Iterator[tuple[str, nn.Module | str, int, bool]]:
-    """Each model (points null: as many as it was trained on) with the frame prior, and after
-    each one named in ``unshrunk`` the same weights with the direction shrink and the frame
-    prior off (``<name>_unshrunk``): what the pulls toward the object frame's axes buy,
+    """Each model (points null: as many as it was trained on) refined, and after each one
+    named in ``unshrunk`` the same weights with the direction shrink and the refinement off
+    (``<name>_unshrunk``): what the pulls toward the object frame's axes buy,
     measured on the same samples."""
     for name, source in models.items():
         predictor, seen = load_predictor(source, points)
@@ -58,10 +58,10 @@ def main() -> None:
     results: dict[str, dict[str, list[Evaluated]]] = {s.name: {} for s in sets}
     for name, predictor, points, pulled in _predictors(params.models, params.points, params.unshrunk):
         metrics[name] = {}
-        prior = params.prior() if pulled else None
+        refinement = params.refinement() if pulled else None
         for test_set in sets:
             evaluated = evaluate(
-                predictor, test_set, points, draws=params.draws, mirror=params.mirror, prior=prior
+                predictor, test_set, points, draws=params.draws, mirror=params.mirror, refinement=refinement
             )
             results[test_set.name][name] = evaluated
             metrics[name][test_set.name] = summarize(e.comparison for e in evaluated)

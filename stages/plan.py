@@ -81,7 +81,7 @@ def main() -> None:
     rows = chosen_rows(params.data, info.objects, per_category)
     rendered = info.provenance["params"]
     model, card = load_checkpoint(params.model)
-    prior = params.prior()
+    refinement = params.refinement()
     predicted = {}
     for row in rows:
         oksm = predict(
@@ -98,7 +98,7 @@ def main() -> None:
         )
         points = np.asarray(row["points"], np.float64)
         pose = np.asarray(row["camera_pose"], np.float64).reshape(4, 4)
-        oksm[0] = prior.apply(oksm[0], points, object_frame(pose, points, float(row["front_yaw"])))
+        oksm[0] = refinement.apply(oksm[0], points, object_frame(pose, points, float(row["front_yaw"])))
         predicted[str(row["sample_id"])] = oksm[0]
     config = TrialConfig(
         robot=params.robot_config(stage.realdata),

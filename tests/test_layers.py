@@ -23,6 +23,7 @@ LAYERS = (
     "sim",
     "simrig",
     "networks",
+    "refinement",
     "training",
     "evaluation",
     "planning",

@@ -7,7 +7,8 @@ from typing import Annotated
 
 from pydantic import ConfigDict, Field, model_validator
 
-from pipeline.networks.frame_prior import SNAP_DEG, FramePrior
+from pipeline.refinement.frame_axes import SNAP_DEG
+from pipeline.refinement.refine import Refinement
 
 #: Predictors that are not checkpoints: joint fitting on the true segmentation, and the true
 #: axes turned onto the object frame's (the floor under a model exact along them).
@@ -42,17 +43,20 @@ class EvaluateParams:
     mirror: bool = True
     """Each subset also seen mirrored left to right, the prediction turned back and combined."""
     unshrunk: tuple[str, ...] = field(default=("pokenet", "gru"))
-    """Models also scored with the direction shrink and the frame prior off (``<model>_unshrunk``)."""
+    """Models also scored with the direction shrink and the refinement off (``<model>_unshrunk``)."""
     snap_deg: Annotated[float, Field(ge=0.0, le=90.0)] = SNAP_DEG
     """Predicted directions within this angle (degrees) of an object-frame axis put on it
-    (``networks.frame_prior``), every model but the ``_unshrunk`` ones; 0: none."""
+    (``refinement.frame_axes``), every model but the ``_unshrunk`` ones; 0: none."""
     turn_check: bool = True
     """A one-joint prediction's hinge moved onto the object frame's axis the clouds turn about
-    (``clouds.turn_axes``), every model but the ``_unshrunk`` ones."""
+    (``refinement.turn_axes``), every model but the ``_unshrunk`` ones."""
+    hinge_fit: bool = True
+    """Each predicted hinge line moved through the centre the clouds turn about in its frames
+    (``refinement.hinge_position``), every model but the ``_unshrunk`` ones."""
 
-    def prior(self) -> FramePrior:
-        """The object frame's prior on every model's predictions."""
-        return FramePrior(self.snap_deg, self.turn_check)
+    def refinement(self) -> Refinement:
+        """What is done to every model's predictions after the network."""
+        return Refinement(self.snap_deg, self.turn_check, self.hinge_fit)
 
     @model_validator(mode="after")
     def _named_models(self) -> EvaluateParams:

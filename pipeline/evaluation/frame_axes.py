@@ -16,9 +16,9 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.networks.frame_prior import nearest_frame_axis
 from pipeline.networks.targets import object_frame
 from pipeline.oksm import OKSM
+from pipeline.refinement.frame_axes import nearest_frame_axis
 
 Array = NDArray[np.float64]
 

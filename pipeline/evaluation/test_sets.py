@@ -13,10 +13,10 @@ from torch import nn
 
 from pipeline.evaluation.analytic import analytic_oksm
 from pipeline.evaluation.frame_axes import frame_axes_oksm
-from pipeline.networks.frame_prior import FramePrior
 from pipeline.networks.predict import predict
 from pipeline.networks.targets import BATCH_COLUMNS, object_frame
 from pipeline.oksm import OKSM, oksm_from_dict
+from pipeline.refinement.refine import Refinement
 from pipeline.scoring.comparison import SampleComparison, compare
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -96,14 +96,14 @@ def evaluate(
     draws: int = 1,
     seed: int = 0,
     mirror: bool = False,
-    prior: FramePrior | None = None,
+    refinement: Refinement | None = None,
 ) -> list[Evaluated]:
     """Predict every sample of ``test_set`` with a model, or with a reference (``"analytic"``:
     the fit on the true segmentation; ``"frame_axes"``: the true axes turned onto the object
     frame's), and compare each prediction with the truth (slot pairing); a model
     sees ``draws`` point subsets of each sample (each also mirrored with ``mirror``), its
     predictions combined (``predict``), drawn from a generator seeded with ``seed``; a model's
-    predictions then get the object frame's ``prior`` when one is given (``with_prior``)."""
+    predictions are then refined by ``refinement`` when one is given (``refined``)."""
     results: list[Evaluated] = []
     generator = torch.Generator().manual_seed(seed)
     for group in _groups(test_set):
@@ -126,8 +126,8 @@ def evaluate(
                     draws,
                     mirror,
                 )
-                if prior is not None:
-                    predicted = [with_prior(p, rows, k, prior) for k, p in enumerate(predicted)]
+                if refinement is not None:
+                    predicted = [refined(p, rows, k, refinement) for k, p in enumerate(predicted)]
             for k, (p, t) in enumerate(zip(predicted, truths, strict=True)):
                 results.append(
                     Evaluated(
@@ -143,14 +143,14 @@ def evaluate(
     return results
 
 
-def with_prior(oksm: OKSM, rows: dict[str, Any], index: int, prior: FramePrior) -> OKSM:
-    """``prior`` applied to row ``index``'s prediction, on its clouds and object frame."""
+def refined(oksm: OKSM, rows: dict[str, Any], index: int, refinement: Refinement) -> OKSM:
+    """``refinement`` applied to row ``index``'s prediction, on its clouds and object frame."""
     points = np.asarray(rows["points"][index], np.float64)
     pose = rows["camera_pose"][index]
     world_from_camera = None if pose is None else np.asarray(pose, np.float64).reshape(4, 4)
     yaw = rows["front_yaw"][index]
     frame = object_frame(world_from_camera, points, None if yaw is None else float(yaw))
-    return prior.apply(oksm, points, frame)
+    return refinement.apply(oksm, points, frame)
 
 
 def _reference(name: str, rows: dict[str, Any], truths: list[OKSM]) -> list[OKSM]:

@@ -8,10 +8,11 @@ from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field
 
-from pipeline.networks.frame_prior import SNAP_DEG, FramePrior
 from pipeline.planning.execute import ExecutionConfig
 from pipeline.planning.paths import PathConfig
 from pipeline.planning.robot import RobotConfig
+from pipeline.refinement.frame_axes import SNAP_DEG
+from pipeline.refinement.refine import Refinement
 
 Positive = Annotated[float, Field(gt=0.0)]
 Count = Annotated[int, Field(ge=0)]
@@ -59,6 +60,8 @@ class PlanParams:
     """Predicted directions this near an object-frame axis put on it, as ``evaluate.snap_deg``."""
     turn_check: bool = True
     """A one-joint prediction's hinge checked against the clouds, as ``evaluate.turn_check``."""
+    hinge_fit: bool = True
+    """Each predicted hinge line fitted to the clouds, as ``evaluate.hinge_fit``."""
     step_deg: Positive = 1.0
     """Arc step of a revolute joint, degrees."""
     step_m: Positive = 0.01
@@ -83,9 +86,9 @@ class PlanParams:
         urdf = str(realdata / self.robot.urdf)
         return RobotConfig(urdf=urdf, end_effector=self.robot.end_effector, home=self.robot.home)
 
-    def prior(self) -> FramePrior:
-        """The object frame's prior on the predicted OKSMs."""
-        return FramePrior(self.snap_deg, self.turn_check)
+    def refinement(self) -> Refinement:
+        """What is done to the predicted OKSMs after the network."""
+        return Refinement(self.snap_deg, self.turn_check, self.hinge_fit)
 
     def path_config(self) -> PathConfig:
         """How joint paths are stepped and how far."""

@@ -11,6 +11,8 @@ from pipeline.oksm import OKSM, Joint
 Array = NDArray[np.float64]
 FRAMES = 10
 FRAME = np.eye(3)  # the object's axes are the camera's: x out of the front, z up
+#: Where the door's and the flap's hinges pass: the front's (x = 0.3) lower left corner.
+HINGE = np.array([0.3, 0.0, 0.0])
 
 
 def _grid(low: Array, span: Array, count: int, rng: np.random.Generator) -> Array:
@@ -22,16 +24,17 @@ def _grid(low: Array, span: Array, count: int, rng: np.random.Generator) -> Arra
     return low + grid + rng.uniform(-0.25, 0.25, grid.shape) * spacing * (span > 0)
 
 
-def _turning(axis: Array, hinge: Array, seed: int) -> tuple[Array, Array]:
+def _turning(axis: Array, hinge: Array, seed: int, density: float = 1.0) -> tuple[Array, Array]:
     """(T, N, 3) clouds of a cabinet's standing sides and a front panel (x = 0.3) turning about
-    ``axis`` through ``hinge``, each frame's points drawn anew with 2 mm noise; and the states (rad)."""
+    ``axis`` through ``hinge``, each frame's points drawn anew with 2 mm noise (``density``
+    times 800 points a frame); and the states (rad)."""
     rng = np.random.default_rng(seed)
     states = np.linspace(0.0, 1.2, FRAMES)
     frames = []
     for state in states:
-        side = _grid(np.array([-0.4, 0.0, 0.0]), np.array([0.7, 0.0, 0.8]), 250, rng)
-        top = _grid(np.array([-0.4, 0.0, 0.8]), np.array([0.7, 0.6, 0.0]), 250, rng)
-        panel = _grid(np.array([0.3, 0.0, 0.0]), np.array([0.0, 0.6, 0.8]), 300, rng)
+        side = _grid(np.array([-0.4, 0.0, 0.0]), np.array([0.7, 0.0, 0.8]), round(250 * density), rng)
+        top = _grid(np.array([-0.4, 0.0, 0.8]), np.array([0.7, 0.6, 0.0]), round(250 * density), rng)
+        panel = _grid(np.array([0.3, 0.0, 0.0]), np.array([0.0, 0.6, 0.8]), round(300 * density), rng)
         turned = Rotation.from_rotvec(state * axis).apply(panel - hinge) + hinge
         cloud = np.concatenate([side, top, turned])
         frames.append(cloud + rng.normal(0.0, 0.002, cloud.shape))
@@ -39,22 +42,22 @@ def _turning(axis: Array, hinge: Array, seed: int) -> tuple[Array, Array]:
     return np.stack([f[:count] for f in frames]), states
 
 
-def door_clouds(seed: int = 0) -> tuple[Array, Array]:
+def door_clouds(seed: int = 0, density: float = 1.0) -> tuple[Array, Array]:
     """A door on the front (x = 0.3), hinged on its left edge (y = 0), opening outwards."""
-    return _turning(np.array([0.0, 0.0, -1.0]), np.array([0.3, 0.0, 0.0]), seed)
+    return _turning(np.array([0.0, 0.0, -1.0]), HINGE, seed, density)
 
 
 def flap_clouds(seed: int = 0) -> tuple[Array, Array]:
     """A flap on the front hinged on its bottom edge (z = 0), falling open outwards."""
-    return _turning(np.array([0.0, 1.0, 0.0]), np.array([0.3, 0.0, 0.0]), seed)
+    return _turning(np.array([0.0, 1.0, 0.0]), HINGE, seed)
 
 
-def one_hinge(direction: Array, states: Array, joints: int = 1) -> OKSM:
-    """A predicted cabinet OKSM of ``joints`` copies of one revolute joint hinged at the front's edge."""
+def one_hinge(direction: Array, states: Array, joints: int = 1, position: Array = HINGE) -> OKSM:
+    """A predicted cabinet OKSM of ``joints`` copies of one revolute joint through ``position``."""
     joint = Joint.with_unit_direction(
         type="revolute",
         direction=direction,
-        position=np.array([0.3, 0.0, 0.0]),
+        position=position,
         states=states,
         limits=(float(states.min()), float(states.max())),
     )

@@ -1,26 +1,24 @@
-"""The object frame's prior on a predicted OKSM, applied after the network.
+"""Predicted directions put on the object frame's axes where they are near one.
 
 Kitchen hinges and slides lie along gravity or the object's front: the true axes of the
 PartNet-Mobility test objects are 0.04° from the estimated object frame's on average
 (``frame_axes`` reference). The network's direction shrink pulls its outputs toward those axes
 but leaves a hedge between them a hedge; ``snapped_to_frame`` puts every direction within
 ``snap_deg`` of an axis on it, and a direction farther from all three is kept as predicted.
-``checked_turn_axis`` then checks a one-joint hinge against the clouds.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.clouds.turn_axes import checked_turn_axis
 from pipeline.oksm import OKSM
 
 Array = NDArray[np.float64]
 
-#: Default ``FramePrior.snap_deg``: a direction this near one axis is more than 60° from the
+#: Default ``Refinement.snap_deg``: a direction this near one axis is more than 60° from the
 #: other two, so only hedges between two axes (about 45° from each) stay as predicted.
 SNAP_DEG = 30.0
 
@@ -46,22 +44,3 @@ def snapped_to_frame(oksm: OKSM, frame: Array, snap_deg: float) -> OKSM:
         off = np.degrees(np.arccos(min(abs(float(axis @ joint.direction)), 1.0)))
         joints.append(replace(joint, direction=axis) if off < snap_deg else joint)
     return replace(oksm, joints=tuple(joints))
-
-
-@dataclass(frozen=True)
-class FramePrior:
-    """What is done to a model's OKSM after the network, in the sample's object frame."""
-
-    snap_deg: float = SNAP_DEG
-    """Directions within this angle (degrees) of an object-frame axis are put on it; 0: none."""
-    turn_check: bool = True
-    """A one-joint hinge moved onto the frame axis the clouds turn about (``checked_turn_axis``)."""
-
-    def __post_init__(self) -> None:
-        if not 0.0 <= self.snap_deg <= 90.0:
-            raise ValueError(f"snap_deg must be in [0, 90] degrees, not {self.snap_deg}")
-
-    def apply(self, oksm: OKSM, points: Array, frame: Array) -> OKSM:
-        """``oksm`` snapped, then checked against ``points`` ((T, N, 3), camera frame)."""
-        snapped = snapped_to_frame(oksm, frame, self.snap_deg)
-        return checked_turn_axis(snapped, points, frame) if self.turn_check else snapped

@@ -7,8 +7,8 @@ import pytest
 from numpy.typing import NDArray
 from scipy.stats import wasserstein_distance
 
-from pipeline.clouds.turn_axes import checked_turn_axis, turn_spread
-from tests.clouds.turning import FRAME, FRAMES, door_clouds, flap_clouds, one_hinge
+from pipeline.refinement.turn_axes import checked_turn_axis, turn_spread
+from tests.refinement.turning import FRAME, FRAMES, door_clouds, flap_clouds, one_hinge
 
 Array = NDArray[np.float64]
 

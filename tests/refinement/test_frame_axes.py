@@ -1,17 +1,15 @@
-"""The object frame's prior: directions near a frame axis put on it, hedges kept, then the turn check."""
+"""The snap: directions near an object-frame axis put on it, hedges between two axes kept."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-import pytest
 from scipy.spatial.transform import Rotation
 
-from pipeline.networks.frame_prior import FramePrior, nearest_frame_axis, snapped_to_frame
 from pipeline.networks.targets import object_frame
 from pipeline.oksm import OKSM
-from tests.clouds.turning import FRAME, door_clouds, one_hinge
+from pipeline.refinement.frame_axes import nearest_frame_axis, snapped_to_frame
 from tests.conftest import make_joint
 
 #: A camera looking down at 30° from 1.5 m, turned 40° about the world's vertical.
@@ -55,17 +53,3 @@ def test_directions_near_an_axis_are_put_on_it_and_hedges_between_two_stay() -> 
         assert after.type == before.type
     assert _off_deg(snapped_to_frame(predicted, OBJECT, 20.0).joints[0].direction, [0, 0, 1]) > 21.0
     assert snapped_to_frame(predicted, OBJECT, 0.0) == predicted
-
-
-def test_a_hedge_snapped_onto_a_flap_hinge_is_then_checked_against_the_door_clouds() -> None:
-    points, states = door_clouds()
-    flap = one_hinge(np.array([0.0, 1.0, 0.35]), states)  # 19° off the flap's y: a door read as a flap
-    snapped_only = FramePrior(turn_check=False).apply(flap, points, FRAME).joints[0]
-    np.testing.assert_allclose(snapped_only.direction, [0.0, 1.0, 0.0], atol=1e-12)
-    checked = FramePrior().apply(flap, points, FRAME).joints[0]
-    np.testing.assert_allclose(checked.direction, [0.0, 0.0, -1.0], atol=1e-12)  # opening outwards
-
-
-def test_a_snap_angle_outside_0_to_90_degrees_is_refused() -> None:
-    with pytest.raises(ValueError, match="snap_deg must be in \\[0, 90\\] degrees, not 120"):
-        FramePrior(snap_deg=120.0)
