@@ -241,29 +241,20 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
     draws = default_of(EvaluateParams, "draws")
     parser.add_argument("--draws", type=int, default=draws, help="point subsets a frame, combined")
     parser.add_argument(
-        "--mirror",
-        action=argparse.BooleanOptionalAction,
-        default=default_of(EvaluateParams, "mirror"),
-        help="also see each subset mirrored left to right, the predictions combined",
-    )
-    parser.add_argument(
         "--snap-deg",
         type=_snap_deg,
         default=default_of(EvaluateParams, "snap_deg"),
         help="put predicted directions this near an object-frame axis (degrees) on it; 0: none",
     )
-    parser.add_argument(
-        "--turn-check",
-        action=argparse.BooleanOptionalAction,
-        default=default_of(EvaluateParams, "turn_check"),
-        help="move a one-joint prediction's hinge onto the object axis the clouds turn about",
-    )
-    parser.add_argument(
-        "--hinge-fit",
-        action=argparse.BooleanOptionalAction,
-        default=default_of(EvaluateParams, "hinge_fit"),
-        help="move each predicted hinge line through the centre the clouds turn about",
-    )
+    for key, text in (
+        ("mirror", "also see each subset mirrored left to right, the predictions combined"),
+        ("turn_check", "move a one-joint prediction's hinge onto the object axis the clouds turn about"),
+        ("hinge_fit", "move each predicted hinge line through the centre the clouds turn about"),
+    ):
+        flag = "--" + key.replace("_", "-")
+        parser.add_argument(
+            flag, action=argparse.BooleanOptionalAction, default=default_of(EvaluateParams, key), help=text
+        )
 
 
 def main(argv: Sequence[str] | None = None) -> int:

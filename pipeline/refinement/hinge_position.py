@@ -49,9 +49,9 @@ def _cloud(points: Array) -> o3d.geometry.PointCloud:
     return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
 
 
-def _moved(points: Array, reference: Array) -> Array:
-    """The points farther than ``MOVED_M`` from every point of ``reference``."""
-    distance, _ = cKDTree(reference).query(points)
+def _moved(points: Array, reference: cKDTree) -> Array:
+    """The points farther than ``MOVED_M`` from every point of the ``reference`` tree."""
+    distance, _ = reference.query(points)
     moved: Array = points[distance > MOVED_M]
     return moved
 
@@ -91,12 +91,12 @@ def _registrations(joint: Joint, points: Array, extent: float) -> list[Array]:
     """Transforms (4, 4) of the registrations, over ``points`` ((T, N, 3): the joint's window),
     of where the part was onto where it has gone that match ``MIN_FITNESS`` of their points."""
     states = np.asarray(joint.states, np.float64) - float(joint.states[0])
-    was = _moved(points[0], points[int(np.argmax(np.abs(states)))])
+    was = _moved(points[0], cKDTree(points[int(np.argmax(np.abs(states)))]))
     if len(was) < MIN_POINTS:
         return []
-    source, transforms = _cloud(was), []
+    source, first, transforms = _cloud(was), cKDTree(points[0]), []
     for t in np.flatnonzero(np.abs(states) >= np.radians(MIN_TURN_DEG)):
-        gone = _moved(points[t], points[0])
+        gone = _moved(points[t], first)
         if len(gone) < MIN_POINTS:
             continue
         result = o3d.pipelines.registration.registration_icp(
