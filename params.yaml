@@ -245,7 +245,7 @@ plan:
   data: data/shards/sim        # its test split's objects, rebuilt as rendered (PartNet ones at their size)
   model: models/sim/pokenet/model.pt
   per_category: 2              # procedural test objects per category (first by sample id)
-  partnet_per_category: 2      # PartNet-Mobility test objects per category (seen and unseen), one sample each
+  partnet_per_category: 12     # PartNet-Mobility test objects per category (seen and unseen), one sample each: all 32
   draws: 2                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
   mirror: true                 # each also seen mirrored, as evaluate.mirror
   snap_deg: 30                 # directions this near an object-frame axis put on it, as evaluate.snap_deg
@@ -261,6 +261,16 @@ plan:
   target_m: null               # opening of every prismatic joint (m); null: demonstrated limit
   success_share: 0.9           # share of the target opening that counts as opened
   max_deviation: 0.03          # m, largest planned-vs-handle deviation of a success
+  adapt:                       # closed loop: the path ahead refitted to where the held handle goes
+    refit_every: 2             #   waypoints between two refits
+    min_travel: 0.005          #   m the held point goes before the first refit
+    min_arc_deg: 3.0           #   arc a circle spans before it is taken as a hinge
+    min_radius: 0.05           #   m, smallest hinge radius taken
+    max_radius: 2.0            #   m, largest; a flatter path is a slide
+    max_residual: 0.003        #   m RMS of the held points from an accepted circle or line
+    give: 0.015                #   m of deviation before any refit: the plan is resisted, the hand pulls straight back
+    stall_waypoints: 10        #   waypoints over which a held point moving under stall_travel has stopped
+    stall_travel: 0.002        #   m; the mechanism is at its end and the hand stops
   pictures_per_joint: 6        # frames of one predicted execution per category
   shader: minimal              # SAPIEN camera shader of those pictures: minimal or default (PBR)
   workers: 2                   # objects executed side by side, one process each (the outcomes do not depend on it)

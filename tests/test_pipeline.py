@@ -154,7 +154,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert procedural["true"]["objects"] == 2 and procedural["true"]["success"] >= 0.5
     assert set(procedural["predicted"]["success_by_category"]) == {"microwave", "furniture"}
     assert real["true"]["objects"] == 2 and set(real["true"]["success_by_category"]) == {"microwave", "table"}
-    assert "success_ratio" in real
+    assert "success_ratio" in real and {"adaptive", "straight"} <= set(real)
     assert (work / "plots" / "plan" / "microwave" / "strip.png").stat().st_size > 5_000
     # Publishing: push to a local remote, then dvc get and dvc import of the shards.
     remote = tmp_path / "remote"

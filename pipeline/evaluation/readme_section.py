@@ -70,21 +70,34 @@ def paired_section(paired: dict[str, Any], featured: str, set_name: str) -> list
     return lines
 
 
+#: The planning table's rows: the plan's key in ``metrics/plan.json`` and its label.
+PLAN_ROWS = (
+    ("predicted", "predicted, open loop"),
+    ("adaptive", "predicted, closed loop"),
+    ("straight", "straight pulls, closed loop"),
+    ("true", "true, open loop"),
+)
+
+
 def _planning_table(source: str, by_plan: dict[str, Any]) -> list[str]:
     categories = sorted(by_plan["true"]["success_by_category"])
-    ratio = by_plan.get("success_ratio")
     lines = [
         "",
-        f"| {source} objects | overall | " + " | ".join(categories) + " |",
-        "|---|---|" + "---|" * len(categories),
+        f"| {source} objects | overall | share of true | " + " | ".join(categories) + " |",
+        "|---|---|---|" + "---|" * len(categories),
     ]
-    for name in ("predicted", "true"):
+    for name, label in PLAN_ROWS:
+        if name not in by_plan:
+            continue
         block = by_plan[name]
+        ratio = by_plan.get("success_ratio" if name == "predicted" else f"{name}_ratio")
+        share = "" if name == "true" else "-" if ratio is None else f"{ratio:.2f}"
         cells = [f"{block['success_by_category'].get(c, float('nan')):.2f}" for c in categories]
-        lines.append(f"| {name} | {block['success']:.2f} of {block['objects']} | " + " | ".join(cells) + " |")
-    lines.append(
-        f"| predicted / true | {'-' if ratio is None else f'{ratio:.2f}'} |" + " |" * len(categories)
-    )
+        lines.append(
+            f"| {label} | {block['success']:.2f} of {block['objects']} | {share} | "
+            + " | ".join(cells)
+            + " |"
+        )
     return lines
 
 
@@ -114,8 +127,10 @@ def results_section(
         lines += [
             "",
             "Planning (`metrics/plan.json`, `reports/plan.md`): share of objects the Sawyer opened "
-            "(every joint to ≥ 90 % of its target, the hand within the deviation threshold), "
-            "and the predicted OKSMs' success as a share of the true ones':",
+            "(every joint to ≥ 90 % of its target, the hand within the deviation threshold): the "
+            "predicted OKSM followed open loop and closed loop (the path ahead refitted to where the "
+            "held handle goes), straight pulls closed loop (the prediction's joint count, order and "
+            "openings but none of its axes: the control), and the true OKSM:",
         ]
         for source, by_plan in planned.items():
             lines += _planning_table(source, by_plan)

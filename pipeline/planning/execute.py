@@ -10,7 +10,8 @@ measured), and the object's links do not collide with the arm.
 Per joint it measures: the opening the true joint reached against the target, IK failures,
 the largest distance between a planned waypoint and where the held point of the handle
 really is (the deviation), the largest spring force that deviation cost, and how far the
-plan leaves the path the true mechanism allows (geometry alone).
+plan leaves the path the true mechanism allows (geometry alone). With ``adapt`` set, the loop
+is closed: the path ahead is refitted to where the held handle has gone (``adapt.py``).
 """
 
 from __future__ import annotations
@@ -22,10 +23,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.geometry import invert
-from pipeline.oksm import OKSM
+from pipeline.geometry import invert, make_transform
+from pipeline.oksm import OKSM, JointType
+from pipeline.planning.adapt import AdaptConfig, Refit, reach, refit, stalled
 from pipeline.planning.outcome import ExecutionResult, JointOutcome
-from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, plan
+from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, joint_motion, plan
 from pipeline.planning.placement import rolled, search_stand
 from pipeline.planning.robot import IKSolver, RobotConfig, load_robot
 from pipeline.sim.objects import SimObject
@@ -62,6 +64,8 @@ class ExecutionConfig:
     """Turns of the gripper about its approach axis tried at each grasp."""
     shader: str = "minimal"
     """SAPIEN camera shader of the pictures, ``minimal`` or ``default`` (PBR); pictures only."""
+    adapt: AdaptConfig | None = None
+    """Closed loop: the path ahead refitted to the held handle's path (``adapt.py``); None: open loop."""
 
 
 def _sapien_pose(matrix: Array) -> Any:
@@ -83,10 +87,12 @@ class Execution:
         robot: RobotConfig,
         config: ExecutionConfig,
         camera: tuple[int, int] | None = None,
+        paths: PathConfig | None = None,
     ) -> None:
         import sapien
 
         self.obj, self.config, self.robot_config = obj, config, robot
+        self.paths = paths or PathConfig()
         sapien.render.set_log_level("error")  # the Sawyer's meshes warn on every load (harmless)
         self.scene = sapien.Scene()
         self.scene.set_timestep(config.timestep)
@@ -210,7 +216,10 @@ class Execution:
                 distance_to_true_path(path.positions, true_axis, tip_pose[:3, 3]).max()
             )
         current = q
-        for k, pose in enumerate(poses):
+        held_path = [tip_pose[:3, 3]]
+        k = 0
+        while k < len(poses):
+            pose = poses[k]
             solution = self.ik.solve(pose, current) if k else current
             if solution is None or float(np.abs(solution - current).max()) > config.max_joint_step:
                 # this arm branch ends here: another may go on, after letting go, moving the
@@ -235,11 +244,17 @@ class Execution:
             handle_pose = _matrix(handle.entity_pose)
             held = (handle_pose @ held_in_handle)[:3, 3]
             tip = _matrix(self.tip.entity_pose)[:3, 3]
-            outcome.deviation = max(outcome.deviation, float(np.linalg.norm(pose[:3, 3] - held)))
+            gap = float(np.linalg.norm(pose[:3, 3] - held))
+            outcome.deviation = max(outcome.deviation, gap)
             stretch = float(np.linalg.norm(tip - held))
             outcome.force = max(outcome.force, config.grasp_stiffness * stretch)
             if k in frames:
                 pictures.append(self.picture())
+            held_path.append(held)
+            k += 1
+            if config.adapt is not None and k < len(poses):
+                poses = self._adapted(poses, k, path, tip_pose, np.asarray(held_path), outcome, gap)
+        outcome.waypoints = len(poses)
         outcome.reached = abs(self.joint_value(true_joint) - start_value)
         handle.entity.remove_component(drive)
         for _ in range(config.steps_per_waypoint):
@@ -249,6 +264,60 @@ class Execution:
         elif outcome.deviation > config.max_deviation:
             outcome.reason = f"deviation {100 * outcome.deviation:.1f} cm over the threshold"
         return outcome, pictures
+
+    def _adapted(
+        self,
+        poses: Array,
+        k: int,
+        path: JointPath,
+        grasp: Array,
+        held: Array,
+        outcome: JointOutcome,
+        gap: float,
+    ) -> Array:
+        """The closed loop's waypoints after the first ``k`` of ``poses`` have been run (``gap``:
+        the last one's deviation): a probe along the grasp's approach axis where the plan is
+        resisted before any refit, the path ahead refitted every ``refit_every`` waypoints, or
+        none once the handle has stopped."""
+        adapt = self.config.adapt
+        assert adapt is not None
+        if not outcome.refits and not outcome.probed and gap > adapt.give:
+            outcome.probed = True
+            return np.concatenate([poses[:k], self._probe(path, grasp)])
+        if k % adapt.refit_every:
+            return poses
+        if outcome.refits and stalled(held, adapt):
+            return poses[:k]  # at the mechanism's end: the hand stops pulling
+        fitted = refit(path.joint, path.target, held, adapt)
+        if fitted is None:
+            return poses
+        outcome.refits += 1
+        outcome.target = abs(fitted.target)  # a slide refitted as a hinge is opened in radians
+        return np.concatenate([poses[:k], self._ahead(fitted, grasp)])
+
+    def _probe(self, path: JointPath, grasp: Array) -> Array:
+        """Waypoints back to the grasp pose ``grasp`` and on straight away from the handle (the
+        gripper's approach axis, reversed: where a closed door or drawer first gives), as far
+        as the planned opening would have taken the grasp point."""
+        length = abs(path.target)
+        if path.joint.type is JointType.REVOLUTE:
+            length *= reach(path.joint, grasp[:3, 3])
+        count = max(1, math.ceil(length / self.paths.step_m))
+        away = -grasp[:3, 2]
+        steps = np.linspace(0.0, length, count + 1)
+        return np.array([make_transform(np.eye(3), s * away) @ grasp for s in steps])
+
+    def _ahead(self, fitted: Refit, grasp: Array) -> Array:
+        """The waypoints from where the handle stands on the refitted joint to its target,
+        from the grasp pose ``grasp``."""
+        revolute = fitted.joint.type is JointType.REVOLUTE
+        step = math.radians(self.paths.step_deg) if revolute else self.paths.step_m
+        remaining = fitted.target - fitted.state
+        if remaining * fitted.target <= 0:  # opened as far as planned already
+            return np.zeros((0, 4, 4))
+        count = max(1, math.ceil(abs(remaining) / step))
+        states = fitted.state + np.linspace(0.0, remaining, count + 1)[1:]
+        return joint_motion(fitted.joint, states) @ grasp
 
     def look(self) -> None:
         """Point the picture camera at the object and the arm from the side."""
@@ -294,7 +363,7 @@ def execute(
     many pictures per joint (needs a working renderer)."""
     paths = plan(planned, grasps, paths_config)
     result = ExecutionResult(obj.object_id, obj.category)
-    execution = Execution(obj, robot, config, (480, 360) if pictures else None)
+    execution = Execution(obj, robot, config, (480, 360) if pictures else None, paths_config)
     missed, grips = execution.place(paths)
     # no one stand serves every joint: the base moves to the best stand of each joint in turn
     moving = missed > 0 and len(paths) > 1 and config.move_base

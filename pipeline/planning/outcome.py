@@ -19,7 +19,7 @@ class JointOutcome:
     type: str
     """Planned joint type."""
     target: float
-    """Planned opening, |state| at the path's end (rad or m)."""
+    """Planned opening, |state| at the path's end (rad or m; closed loop: of the last refit)."""
     reached: float = 0.0
     """Opening the true joint reached, |change| of its value (rad or m)."""
     waypoints: int = 0
@@ -36,6 +36,10 @@ class JointOutcome:
     """Whether the base stood elsewhere for this joint (no one stand served every joint)."""
     regrasps: int = 0
     """Times the hand let go and took the handle again to change the arm's branch."""
+    probed: bool = False
+    """Whether the plan was resisted and the hand probed straight away from the handle (closed loop)."""
+    refits: int = 0
+    """Times the path ahead was replanned on the joint the held handle showed (closed loop)."""
     reason: str = ""
     """Why it failed; empty on success."""
 

@@ -8,6 +8,7 @@ from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field
 
+from pipeline.planning.adapt import AdaptConfig
 from pipeline.planning.execute import ExecutionConfig
 from pipeline.planning.paths import PathConfig
 from pipeline.planning.robot import RobotConfig
@@ -29,6 +30,45 @@ class RobotParams:
     """The link that grasps."""
     home: tuple[float, ...] = (0.0, -1.18, 0.0, 2.18, 0.0, 0.57, 3.3161, 0.0, 0.0)
     """First IK seed, one value per joint."""
+
+
+@dataclass(frozen=True)
+class AdaptParams:
+    """Closed-loop execution: the predicted joints refitted to the held handle's path."""
+
+    __pydantic_config__ = ConfigDict(extra="forbid")
+    refit_every: Annotated[int, Field(gt=0)] = 2
+    """Waypoints between two refits."""
+    min_travel: Positive = 0.005
+    """Distance (m) the held point goes from the grasp before the first refit."""
+    min_arc_deg: Positive = 3.0
+    """Arc (deg) a fitted circle spans before it is taken as a hinge."""
+    min_radius: Positive = 0.05
+    """Smallest hinge radius (m) taken."""
+    max_radius: Positive = 2.0
+    """Largest hinge radius (m); a flatter path is a slide."""
+    max_residual: Positive = 0.003
+    """RMS distance (m) of the held points from an accepted circle or line."""
+    give: Positive = 0.015
+    """Deviation (m) before any refit at which the plan counts as resisted and the hand probes."""
+    stall_waypoints: Annotated[int, Field(gt=0)] = 10
+    """Waypoints over which a held point that moved less than ``stall_travel`` has stopped."""
+    stall_travel: Positive = 0.002
+    """Travel (m) under which the mechanism counts as at its end, and the hand stops."""
+
+    def config(self) -> AdaptConfig:
+        """These params as the execution takes them."""
+        return AdaptConfig(
+            self.refit_every,
+            self.min_travel,
+            self.min_arc_deg,
+            self.min_radius,
+            self.max_radius,
+            self.max_residual,
+            self.give,
+            self.stall_waypoints,
+            self.stall_travel,
+        )
 
 
 @dataclass(frozen=True)
@@ -74,6 +114,8 @@ class PlanParams:
     """Share of the target opening that counts as opened."""
     max_deviation: Positive = 0.03
     """Largest planned-vs-handle deviation of a success, metres."""
+    adapt: AdaptParams = AdaptParams()
+    """How the closed-loop (``adaptive``) execution of the predicted OKSMs refits them."""
     pictures_per_joint: Count = 6
     """Frames of one predicted execution per category."""
     shader: Literal["minimal", "default"] = "minimal"

@@ -13,13 +13,14 @@ import logging
 import tempfile
 from collections import defaultdict
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from pipeline.oksm import OKSM, oksm_from_dict
+from pipeline.planning.adapt import AdaptConfig, straight_pulls
 from pipeline.planning.execute import ExecutionConfig, execute
 from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import PathConfig, transform_oksm
@@ -29,8 +30,13 @@ from pipeline.sim.sample import SampleTask, build_object
 from pipeline.workers import PROCESSES, ExecutorParams, fan_out
 
 log = logging.getLogger(__name__)
-#: The plans each object is executed with.
-PLANS = ("predicted", "true")
+#: The plans each object is executed with: the predicted OKSM open loop and closed loop
+#: (``adapt.py``); the closed loop from straight pulls, with only the prediction's joint
+#: count, order and openings (the control: what its axes add); the true OKSM open loop (the
+#: upper bound).
+PLANS = ("predicted", "adaptive", "straight", "true")
+#: Plans executed closed loop.
+CLOSED_LOOP = ("adaptive", "straight")
 #: What a worker needs of a test sample's row (``folder``: a PartNet object's, else empty).
 JOB_COLUMNS = ("sample_id", "category", "source", "seed", "camera_pose", "oksm", "folder")
 #: Sources whose objects are rebuilt and executed.
@@ -47,6 +53,8 @@ class TrialConfig:
     """Path steps and targets."""
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
     """Simulation and success thresholds."""
+    adapt: AdaptConfig = field(default_factory=AdaptConfig)
+    """How the ``adaptive`` plan refits the predicted joints to the held handle's path."""
     pictures: int = 0
     """Pictures per joint of the first execution of each category (0: none)."""
     max_joints: int = 3
@@ -64,7 +72,7 @@ class Trial:
     source: str
     """``procedural`` or ``partnet``."""
     plan: str
-    """``predicted`` or ``true``."""
+    """One of ``PLANS``."""
     result: ExecutionResult
     """What happened."""
     missing: int = 0
@@ -115,12 +123,17 @@ def _object_trials(job: _ObjectJob) -> list[Trial]:
             grasps = [joint.contact_pose for joint in truth.joints]
             for plan_name in PLANS:
                 plan = truth if plan_name == "true" else transform_oksm(job.predicted, world_from_camera)
+                if plan_name == "straight":
+                    plan = straight_pulls(plan, grasps)
                 pictures = job.pictures if plan_name == "predicted" else 0
+                execution = config.execution
+                if plan_name in CLOSED_LOOP:
+                    execution = replace(execution, adapt=config.adapt)
                 used = min(plan.dof, len(grasps))
                 extra = plan.dof - used
                 trimmed = OKSM(plan.object_id, plan.category, "prediction", plan.frames, plan.joints[:used])
                 result = execute(
-                    obj, trimmed, grasps[:used], truth, config.robot, config.paths, config.execution, pictures
+                    obj, trimmed, grasps[:used], truth, config.robot, config.paths, execution, pictures
                 )
                 result.joints += [
                     JointOutcome(used + k, "", plan.joints[used + k].type.value, 0.0, reason="no such handle")
@@ -176,15 +189,18 @@ def _rate(values: list[bool]) -> float:
 
 
 def summarise_sources(trials: list[Trial]) -> dict[str, Any]:
-    """Per source with trials (procedural, partnet): ``summarise``, and for each the predicted
-    OKSMs' success as a share of the true ones' (``success_ratio``)."""
+    """Per source with trials (procedural, partnet): ``summarise``, and each plan's success as a
+    share of the true OKSMs' (``success_ratio`` for the predicted one open loop,
+    ``<plan>_ratio`` for the closed loops)."""
     summary: dict[str, Any] = {}
     for source in SOURCES:
         chosen = [t for t in trials if t.source == source]
         if chosen:
             block = summarise(chosen)
             true = block["true"]["success"]
-            block["success_ratio"] = round(block["predicted"]["success"] / true, 4) if true else None
+            for plan_name in PLANS[:-1]:
+                ratio = "success_ratio" if plan_name == "predicted" else f"{plan_name}_ratio"
+                block[ratio] = round(block[plan_name]["success"] / true, 4) if true else None
             summary[source] = block
     return summary
 
@@ -212,6 +228,7 @@ def summarise(trials: list[Trial]) -> dict[str, Any]:
             "path_error_cm_median": _median([100 * j.path_error for j in joints]),
             "force_n_median": _median([j.force for j in joints]),
             "force_n_max": _max([j.force for j in joints]),
+            "refits_mean": round(float(np.mean([j.refits for j in joints])), 2) if joints else None,
         }
     return summary
 

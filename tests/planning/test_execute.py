@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from pipeline.oksm import OKSM, Joint
+from pipeline.oksm import OKSM, Joint, JointType
+from pipeline.planning.adapt import AdaptConfig
 from pipeline.planning.execute import Execution, ExecutionConfig, execute
 from pipeline.planning.paths import PathConfig, plan
 from pipeline.planning.placement import path_score
@@ -107,3 +109,35 @@ def test_the_placement_search_stops_counting_losers_and_finds_the_same_best(
     assert np.array_equal(stand, execution.ik.world_from_base) and pruned[0] == full_search[0]
     for (roll, branch), (full_roll, full_branch) in zip(pruned[1], full_search[1], strict=True):
         assert roll == full_roll and np.array_equal(branch, full_branch)
+
+
+def test_the_closed_loop_opens_what_a_wrong_plan_cannot(robot: RobotConfig, tmp_path: Path) -> None:
+    """A microwave door planned about a hinge 25° off and 8 cm aside, and a drawer planned as a
+    hinge: open loop both fail; closed loop (refitted to where the held handle goes, the drawer
+    first probed straight away from its handle) both open within the deviation threshold."""
+    closed_loop = ExecutionConfig(adapt=AdaptConfig())
+    obj, truth = _truth("microwave", 0, tmp_path)
+    door = truth.joints[0]
+    tilted = Rotation.from_rotvec(np.radians(25) * np.array([1.0, 0.0, 0.0])).apply(door.direction)
+    aside = door.position + 0.08 * np.cross(door.direction, [0.0, 1.0, 0.0])
+    wrong = replace(door, direction=tilted, position=aside)
+    drawer, drawer_truth = _truth("drawer", 0, tmp_path / "drawer")
+    slide = drawer_truth.joints[0]
+    hinged = replace(
+        slide,
+        type=JointType.REVOLUTE,
+        direction=np.array([0.0, 1.0, 0.0]),
+        position=slide.contact_pose[:3, 3] + np.array([0.3, 0.0, 0.0]),
+        states=slide.states / 0.3,
+        limits=(slide.limits[0] / 0.3, slide.limits[1] / 0.3),
+    )
+    for thing, planned_joint, true_oksm in ((obj, wrong, truth), (drawer, hinged, drawer_truth)):
+        name, frames = true_oksm.object_id, true_oksm.frames
+        planned = OKSM(name, true_oksm.category, "prediction", frames, (planned_joint,))
+        grasps = [true_oksm.joints[0].contact_pose]
+        opened = execute(thing, planned, grasps, true_oksm, robot, PathConfig(), ExecutionConfig())
+        adapted = execute(thing, planned, grasps, true_oksm, robot, PathConfig(), closed_loop)
+        assert not opened.success, thing.object_id
+        assert adapted.success, (thing.object_id, adapted.joints[0])
+        assert adapted.joints[0].refits > 0 and adapted.joints[0].deviation < 0.03
+    assert adapted.joints[0].probed  # the drawer gave only to a straight pull

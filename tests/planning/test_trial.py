@@ -1,4 +1,5 @@
-"""Planning trials: objects executed side by side give the same outcomes as one at a time."""
+"""Planning trials: objects executed side by side give the same outcomes as one at a time, each
+with every plan."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import numpy as np
 from pipeline.oksm import OKSM, oksm_to_dict
 from pipeline.planning.paths import PathConfig
 from pipeline.planning.robot import RobotConfig
-from pipeline.planning.trial import TrialConfig, run_trials, summarise, summarise_sources
+from pipeline.planning.trial import PLANS, TrialConfig, run_trials, summarise, summarise_sources
 from pipeline.sim import demonstration, procedural
 from pipeline.sim.labels import camera_oksm
 from pipeline.sim.sample import SampleTask, build_object
@@ -58,14 +59,8 @@ def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
     rows, predicted, config = trial_rows(tmp_path)
     alone = run_trials(rows, predicted, config, workers=1)
     together = run_trials(rows, predicted, config, workers=2)
-    assert [(t.sample_id, t.plan) for t in together] == [
-        ("microwave-0", "predicted"),
-        ("microwave-0", "true"),
-        ("partnet-7310-0", "predicted"),
-        ("partnet-7310-0", "true"),
-        ("microwave-1", "predicted"),
-        ("microwave-1", "true"),
-    ]
+    order = ["microwave-0", "partnet-7310-0", "microwave-1"]
+    assert [(t.sample_id, t.plan) for t in together] == [(s, p) for s in order for p in PLANS]
     assert [(t.sample_id, t.plan) for t in alone] == [(t.sample_id, t.plan) for t in together]
     for one, two in zip(alone, together, strict=True):
         assert [vars(j) for j in one.result.joints] == [vars(j) for j in two.result.joints]
@@ -78,4 +73,7 @@ def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
         None,
         1.0,
     )
+    closed = [j for t in together if t.plan == "adaptive" for j in t.result.joints]
+    assert closed and all(j.refits > 0 for j in closed)  # true plans, refitted on the way
+    assert {"adaptive_ratio", "straight_ratio"} <= set(by_source["procedural"])
     assert [j.target > 0 for t in together if t.source == "partnet" for j in t.result.joints]
