@@ -93,11 +93,21 @@ def _planning_table(source: str, by_plan: dict[str, Any]) -> list[str]:
         ratio = by_plan.get("success_ratio" if name == "predicted" else f"{name}_ratio")
         share = "" if name == "true" else "-" if ratio is None else f"{ratio:.2f}"
         cells = [f"{block['success_by_category'].get(c, float('nan')):.2f}" for c in categories]
+        interval = block.get("success_ci95")
+        span = f" ({interval[0]:.2f}-{interval[1]:.2f})" if interval else ""
         lines.append(
-            f"| {label} | {block['success']:.2f} of {block['objects']} | {share} | "
+            f"| {label} | {block['success']:.2f}{span} of {block['objects']} | {share} | "
             + " | ".join(cells)
             + " |"
         )
+    versus = by_plan.get("paired", {}).get("adaptive_vs_straight")
+    if versus:
+        lines += [
+            "",
+            f"Object by object, the predicted axes closed loop against straight pulls: only the "
+            f"first opened {versus['only_first']}, only the second {versus['only_second']} "
+            f"(exact McNemar p {versus['p']:.2g}, n {versus['n']}).",
+        ]
     return lines
 
 
@@ -130,7 +140,8 @@ def results_section(
             "(every joint to ≥ 90 % of its target, the hand within the deviation threshold): the "
             "predicted OKSM followed open loop and closed loop (the path ahead refitted to where the "
             "held handle goes), straight pulls closed loop (the prediction's joint count, order and "
-            "openings but none of its axes: the control), and the true OKSM:",
+            "openings but none of its axes: the control), and the true OKSM; success with its Wilson "
+            "95 % interval:",
         ]
         for source, by_plan in planned.items():
             lines += _planning_table(source, by_plan)

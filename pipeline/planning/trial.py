@@ -25,6 +25,7 @@ from pipeline.planning.execute import ExecutionConfig, execute
 from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import PathConfig, transform_oksm
 from pipeline.planning.robot import RobotConfig
+from pipeline.scoring.summary import paired_successes, proportion_ci
 from pipeline.sim.objects import SimObject
 from pipeline.sim.sample import SampleTask, build_object
 from pipeline.workers import PROCESSES, ExecutorParams, fan_out
@@ -189,9 +190,9 @@ def _rate(values: list[bool]) -> float:
 
 
 def summarise_sources(trials: list[Trial]) -> dict[str, Any]:
-    """Per source with trials (procedural, partnet): ``summarise``, and each plan's success as a
+    """Per source with trials (procedural, partnet): ``summarise``, each plan's success as a
     share of the true OKSMs' (``success_ratio`` for the predicted one open loop,
-    ``<plan>_ratio`` for the closed loops)."""
+    ``<plan>_ratio`` for the closed loops), and the object-by-object tests of ``PAIRS``."""
     summary: dict[str, Any] = {}
     for source in SOURCES:
         chosen = [t for t in trials if t.source == source]
@@ -201,8 +202,30 @@ def summarise_sources(trials: list[Trial]) -> dict[str, Any]:
             for plan_name in PLANS[:-1]:
                 ratio = "success_ratio" if plan_name == "predicted" else f"{plan_name}_ratio"
                 block[ratio] = round(block[plan_name]["success"] / true, 4) if true else None
+            block["paired"] = _paired(chosen)
             summary[source] = block
     return summary
+
+
+#: Plans compared object by object (exact McNemar tests): each against the true OKSM, and
+#: the closed loop on the predicted axes against the straight pulls.
+PAIRS = (("predicted", "true"), ("adaptive", "true"), ("straight", "true"), ("adaptive", "straight"))
+
+
+def _paired(trials: list[Trial]) -> dict[str, dict[str, float | int]]:
+    """``paired_successes`` of each pair of ``PAIRS``, over the objects both plans ran on."""
+    by_plan = {name: {t.sample_id: t.success for t in trials if t.plan == name} for name in PLANS}
+    paired = {}
+    for first, second in PAIRS:
+        objects = sorted(set(by_plan[first]) & set(by_plan[second]))
+        if objects:
+            record = paired_successes(
+                [by_plan[first][o] for o in objects], [by_plan[second][o] for o in objects]
+            )
+            paired[f"{first}_vs_{second}"] = {
+                k: float(f"{v:.3g}") if isinstance(v, float) else v for k, v in record.items()
+            }
+    return paired
 
 
 def summarise(trials: list[Trial]) -> dict[str, Any]:
@@ -217,6 +240,7 @@ def summarise(trials: list[Trial]) -> dict[str, Any]:
         summary[plan_name] = {
             "objects": len(chosen),
             "success": _rate([t.success for t in chosen]),
+            "success_ci95": _interval([t.success for t in chosen]),
             "success_by_category": {name: _rate(v) for name, v in sorted(by_category.items())},
             "unreachable": sum(not t.result.reachable for t in chosen),
             "opening_share_mean": round(float(np.mean([j.share for j in joints])), 4) if joints else None,
@@ -231,6 +255,13 @@ def summarise(trials: list[Trial]) -> dict[str, Any]:
             "refits_mean": round(float(np.mean([j.refits for j in joints])), 2) if joints else None,
         }
     return summary
+
+
+def _interval(flags: list[bool]) -> list[float] | None:
+    """The Wilson 95 % interval of a success rate."""
+    found = proportion_ci(flags)
+    low, high = found["ci95_low"], found["ci95_high"]
+    return None if low is None or high is None else [round(float(low), 4), round(float(high), 4)]
 
 
 def _median(values: list[float]) -> float | None:

@@ -51,6 +51,18 @@ def proportion_ci(flags: Sequence[bool], level: float = 0.95) -> dict[str, float
     }
 
 
+def paired_successes(first: Sequence[bool], second: Sequence[bool]) -> dict[str, float | int]:
+    """Exact McNemar test of two success records of the same trials: how often only the first
+    succeeded, only the second, and the two-sided binomial p of that split (1 with none)."""
+    if len(first) != len(second):
+        raise ValueError(f"paired records of {len(first)} and {len(second)} trials")
+    only_first = sum(bool(a) and not bool(b) for a, b in zip(first, second, strict=True))
+    only_second = sum(bool(b) and not bool(a) for a, b in zip(first, second, strict=True))
+    discordant = only_first + only_second
+    p = float(stats.binomtest(only_first, discordant).pvalue) if discordant else 1.0
+    return {"n": len(first), "only_first": only_first, "only_second": only_second, "p": p}
+
+
 def _block(samples: Sequence[SampleComparison]) -> dict[str, Any]:
     joints = [j for s in samples for j in s.joints]
     block: dict[str, Any] = {"samples": len(samples)}

@@ -76,4 +76,8 @@ def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
     closed = [j for t in together if t.plan == "adaptive" for j in t.result.joints]
     assert closed and all(j.refits > 0 for j in closed)  # true plans, refitted on the way
     assert {"adaptive_ratio", "straight_ratio"} <= set(by_source["procedural"])
+    paired = by_source["procedural"]["paired"]["predicted_vs_true"]
+    assert paired["n"] == 2 and paired["only_first"] == paired["only_second"] == 0  # the same plans
+    low, high = by_source["procedural"]["true"]["success_ci95"]
+    assert low < 1.0 == high
     assert [j.target > 0 for t in together if t.source == "partnet" for j in t.result.joints]

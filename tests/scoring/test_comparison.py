@@ -18,6 +18,7 @@ from pipeline.scoring import (
     summarize,
     write_metrics,
 )
+from pipeline.scoring.summary import paired_successes
 from tests.conftest import make_joint, make_oksm
 
 
@@ -83,6 +84,19 @@ def test_proportion_ci_is_wilson() -> None:
     assert ci["mean"] == pytest.approx(0.9)
     assert ci["ci95_low"] == pytest.approx(0.5958, abs=1e-3)
     assert ci["ci95_high"] == pytest.approx(0.9821, abs=1e-3)
+
+
+def test_paired_successes_is_an_exact_mcnemar_test() -> None:
+    """Only discordant trials count: 8 to 0 gives p = 2 / 2**8; ties and none give p 1."""
+    first = [True] * 8 + [True, False] * 3
+    second = [False] * 8 + [True, False] * 3
+    found = paired_successes(first, second)
+    assert (found["n"], found["only_first"], found["only_second"]) == (14, 8, 0)
+    assert found["p"] == pytest.approx(2 / 2**8)
+    assert paired_successes([True, False], [False, True])["p"] == pytest.approx(1.0)
+    assert paired_successes([True], [True])["p"] == 1.0
+    with pytest.raises(ValueError, match="1 and 2 trials"):
+        paired_successes([True], [True, False])
 
 
 def test_summary_groups_by_category_and_slot(tmp_path: Path) -> None:
