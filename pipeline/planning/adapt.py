@@ -24,6 +24,9 @@ from pipeline.oksm import OKSM, Joint, JointType
 Array = NDArray[np.float64]
 #: What ``_hinge`` says of held points that curve but do not yet tell a hinge.
 ARC_TOO_SHORT = "arc too short"
+#: The closed loop stops after this many times a path's planned waypoints (and 100 more):
+#: refits that keep the target ahead of the handle do not pull on forever.
+MAX_STRETCH = 4
 #: Largest turn (rad) a planned slide refitted as a hinge is opened to: a quarter turn.
 MAX_CROSS_TURN = math.pi / 2
 

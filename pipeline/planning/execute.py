@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from pipeline.geometry import invert, make_transform
 from pipeline.oksm import OKSM, JointType
-from pipeline.planning.adapt import AdaptConfig, Refit, reach, refit, stalled
+from pipeline.planning.adapt import MAX_STRETCH, AdaptConfig, Refit, reach, refit, stalled
 from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, joint_motion, plan
 from pipeline.planning.placement import rolled, search_stand
@@ -288,6 +288,8 @@ class Execution:
             return poses
         if outcome.refits and stalled(held, adapt):
             return poses[:k]  # at the mechanism's end: the hand stops pulling
+        if k >= MAX_STRETCH * len(path.poses) + 100:
+            return poses[:k]
         fitted = refit(path.joint, path.target, held, adapt)
         if fitted is None:
             return poses
