@@ -6,7 +6,7 @@ path in the OKSM's order and executes it on the true object, each plan of ``tria
 (open and closed loop); writes ``metrics/plan.json`` (success per category for each plan, the
 true OKSMs' the upper bound; openings, IK failures, deviations, forces), ``reports/plan.md``
 (every execution and why it failed), and a picture sequence of one predicted execution per
-category under ``plots/plan/<category>``.
+category under ``plots/plan/<category>`` (open loop; closed loop in its ``closed_loop``).
 The pictures are built in a staging folder and swapped in whole; the report and the metrics
 are written last, each atomically, so a killed run leaves the last run's outputs.
 """
@@ -117,7 +117,10 @@ def main() -> None:
     with staged_folder(params.pictures) as pictures:
         for trial in trials:
             if trial.result.frames:
-                save_sequence(trial.result.frames, pictures / trial.result.category)
+                folder = pictures / trial.result.category
+                save_sequence(
+                    trial.result.frames, folder if trial.plan == "predicted" else folder / "closed_loop"
+                )
     # The report and the metrics last, each written whole: a killed run leaves the last ones.
     atomic_write_text(
         params.report,

@@ -156,6 +156,7 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert real["true"]["objects"] == 2 and set(real["true"]["success_by_category"]) == {"microwave", "table"}
     assert "success_ratio" in real and {"adaptive", "straight"} <= set(real)
     assert (work / "plots" / "plan" / "microwave" / "strip.png").stat().st_size > 5_000
+    assert (work / "plots" / "plan" / "microwave" / "closed_loop" / "strip.png").stat().st_size > 5_000
     # Publishing: push to a local remote, then dvc get and dvc import of the shards.
     remote = tmp_path / "remote"
     subprocess.run(["dvc", "remote", "modify", "local", "url", str(remote)], cwd=work, check=True)

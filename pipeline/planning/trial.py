@@ -38,6 +38,8 @@ log = logging.getLogger(__name__)
 PLANS = ("predicted", "adaptive", "straight", "true")
 #: Plans executed closed loop.
 CLOSED_LOOP = ("adaptive", "straight")
+#: Plans whose execution is pictured (the first object of each category).
+PICTURED = ("predicted", "adaptive")
 #: What a worker needs of a test sample's row (``folder``: a PartNet object's, else empty).
 JOB_COLUMNS = ("sample_id", "category", "source", "seed", "camera_pose", "oksm", "folder")
 #: Sources whose objects are rebuilt and executed.
@@ -57,7 +59,7 @@ class TrialConfig:
     adapt: AdaptConfig = field(default_factory=AdaptConfig)
     """How the ``adaptive`` plan refits the predicted joints to the held handle's path."""
     pictures: int = 0
-    """Pictures per joint of the first execution of each category (0: none)."""
+    """Pictures per joint of the first object of each category, each plan of ``PICTURED`` (0: none)."""
     max_joints: int = 3
     """Joints a PartNet object's demonstration operated (as rendered: ``render_sim.max_joints``)."""
     real_size: bool = True
@@ -96,7 +98,7 @@ class _ObjectJob:
     config: TrialConfig
     """The arm, paths and thresholds."""
     pictures: int
-    """Pictures per joint of the predicted execution (0: none)."""
+    """Pictures per joint of each ``PICTURED`` plan's execution (0: none)."""
 
 
 def _rebuild(row: dict[str, Any], config: TrialConfig, workdir: Path) -> SimObject:
@@ -126,7 +128,7 @@ def _object_trials(job: _ObjectJob) -> list[Trial]:
                 plan = truth if plan_name == "true" else transform_oksm(job.predicted, world_from_camera)
                 if plan_name == "straight":
                     plan = straight_pulls(plan, grasps)
-                pictures = job.pictures if plan_name == "predicted" else 0
+                pictures = job.pictures if plan_name in PICTURED else 0
                 execution = config.execution
                 if plan_name in CLOSED_LOOP:
                     execution = replace(execution, adapt=config.adapt)
