@@ -18,8 +18,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.geometry import unit
+from pipeline.geometry import make_transform, unit
 from pipeline.oksm import OKSM, Joint, JointType
+from pipeline.planning.outcome import JointOutcome
+from pipeline.planning.paths import JointPath, PathConfig, joint_motion
 
 Array = NDArray[np.float64]
 #: What ``_hinge`` says of held points that curve but do not yet tell a hinge.
@@ -183,3 +185,63 @@ def straight_pulls(plan: OKSM, grasps: list[Array]) -> OKSM:
         )
     kept = plan.joints[len(joints) :]
     return OKSM(plan.object_id, plan.category, plan.source, plan.frames, tuple(joints) + kept)
+
+
+def adapted(
+    poses: Array,
+    k: int,
+    path: JointPath,
+    grasp: Array,
+    held: Array,
+    outcome: JointOutcome,
+    gap: float,
+    config: AdaptConfig,
+    steps: PathConfig,
+) -> Array:
+    """The closed loop's waypoints once the first ``k`` of ``poses`` have been run (``gap``: the
+    last one's deviation; ``grasp``: the gripper's pose at the grasp): a probe straight away
+    from the handle where ``path`` is resisted before any refit, the path ahead refitted every
+    ``refit_every`` waypoints, or none once the handle has stopped. Counts probes and refits
+    in ``outcome`` and keeps its target that of the last refit."""
+    if not outcome.refits and not outcome.probed and gap > config.give:
+        outcome.probed = True
+        return np.concatenate([poses[:k], _probe(path, grasp, steps)])
+    if k % config.refit_every:
+        return poses
+    if outcome.refits and stalled(held, config):
+        return poses[:k]  # at the mechanism's end: the hand stops pulling
+    if k >= MAX_STRETCH * len(path.poses) + 100:
+        return poses[:k]
+    fitted = refit(path.joint, path.target, held, config)
+    if fitted is None:
+        return poses
+    outcome.refits += 1
+    outcome.target = abs(fitted.target)  # a slide refitted as a hinge is opened in radians
+    return np.concatenate([poses[:k], _ahead(fitted, grasp, steps)])
+
+
+def _probe(path: JointPath, grasp: Array, steps: PathConfig) -> Array:
+    """Waypoints back to the grasp pose ``grasp`` and on straight away from the handle (the
+    gripper's approach axis, reversed: where a closed door or drawer first gives), as far as
+    the planned opening would have taken the grasp point."""
+    length = abs(path.target)
+    if path.joint.type is JointType.REVOLUTE:
+        length *= reach(path.joint, grasp[:3, 3])
+    count = max(1, math.ceil(length / steps.step_m))
+    away = -grasp[:3, 2]
+    return np.array(
+        [make_transform(np.eye(3), s * away) @ grasp for s in np.linspace(0.0, length, count + 1)]
+    )
+
+
+def _ahead(fitted: Refit, grasp: Array, steps: PathConfig) -> Array:
+    """The waypoints from where the handle stands on the refitted joint to its target, from
+    the grasp pose ``grasp``."""
+    revolute = fitted.joint.type is JointType.REVOLUTE
+    step = math.radians(steps.step_deg) if revolute else steps.step_m
+    remaining = fitted.target - fitted.state
+    if remaining * fitted.target <= 0:  # opened as far as planned already
+        return np.zeros((0, 4, 4))
+    count = max(1, math.ceil(abs(remaining) / step))
+    states = fitted.state + np.linspace(0.0, remaining, count + 1)[1:]
+    return joint_motion(fitted.joint, states) @ grasp

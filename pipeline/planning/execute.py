@@ -23,11 +23,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from pipeline.geometry import invert, make_transform
-from pipeline.oksm import OKSM, JointType
-from pipeline.planning.adapt import MAX_STRETCH, AdaptConfig, Refit, reach, refit, stalled
+from pipeline.geometry import invert
+from pipeline.oksm import OKSM
+from pipeline.planning.adapt import AdaptConfig, adapted
 from pipeline.planning.outcome import ExecutionResult, JointOutcome
-from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, joint_motion, plan
+from pipeline.planning.paths import JointPath, PathConfig, distance_to_true_path, plan
 from pipeline.planning.placement import rolled, search_stand
 from pipeline.planning.robot import IKSolver, RobotConfig, load_robot
 from pipeline.sim.objects import SimObject
@@ -253,7 +253,9 @@ class Execution:
             held_path.append(held)
             k += 1
             if config.adapt is not None and k < len(poses):
-                poses = self._adapted(poses, k, path, tip_pose, np.asarray(held_path), outcome, gap)
+                poses = adapted(
+                    poses, k, path, tip_pose, np.asarray(held_path), outcome, gap, config.adapt, self.paths
+                )
         outcome.waypoints = len(poses)
         outcome.reached = abs(self.joint_value(true_joint) - start_value)
         handle.entity.remove_component(drive)
@@ -264,62 +266,6 @@ class Execution:
         elif outcome.deviation > config.max_deviation:
             outcome.reason = f"deviation {100 * outcome.deviation:.1f} cm over the threshold"
         return outcome, pictures
-
-    def _adapted(
-        self,
-        poses: Array,
-        k: int,
-        path: JointPath,
-        grasp: Array,
-        held: Array,
-        outcome: JointOutcome,
-        gap: float,
-    ) -> Array:
-        """The closed loop's waypoints after the first ``k`` of ``poses`` have been run (``gap``:
-        the last one's deviation): a probe along the grasp's approach axis where the plan is
-        resisted before any refit, the path ahead refitted every ``refit_every`` waypoints, or
-        none once the handle has stopped."""
-        adapt = self.config.adapt
-        assert adapt is not None
-        if not outcome.refits and not outcome.probed and gap > adapt.give:
-            outcome.probed = True
-            return np.concatenate([poses[:k], self._probe(path, grasp)])
-        if k % adapt.refit_every:
-            return poses
-        if outcome.refits and stalled(held, adapt):
-            return poses[:k]  # at the mechanism's end: the hand stops pulling
-        if k >= MAX_STRETCH * len(path.poses) + 100:
-            return poses[:k]
-        fitted = refit(path.joint, path.target, held, adapt)
-        if fitted is None:
-            return poses
-        outcome.refits += 1
-        outcome.target = abs(fitted.target)  # a slide refitted as a hinge is opened in radians
-        return np.concatenate([poses[:k], self._ahead(fitted, grasp)])
-
-    def _probe(self, path: JointPath, grasp: Array) -> Array:
-        """Waypoints back to the grasp pose ``grasp`` and on straight away from the handle (the
-        gripper's approach axis, reversed: where a closed door or drawer first gives), as far
-        as the planned opening would have taken the grasp point."""
-        length = abs(path.target)
-        if path.joint.type is JointType.REVOLUTE:
-            length *= reach(path.joint, grasp[:3, 3])
-        count = max(1, math.ceil(length / self.paths.step_m))
-        away = -grasp[:3, 2]
-        steps = np.linspace(0.0, length, count + 1)
-        return np.array([make_transform(np.eye(3), s * away) @ grasp for s in steps])
-
-    def _ahead(self, fitted: Refit, grasp: Array) -> Array:
-        """The waypoints from where the handle stands on the refitted joint to its target,
-        from the grasp pose ``grasp``."""
-        revolute = fitted.joint.type is JointType.REVOLUTE
-        step = math.radians(self.paths.step_deg) if revolute else self.paths.step_m
-        remaining = fitted.target - fitted.state
-        if remaining * fitted.target <= 0:  # opened as far as planned already
-            return np.zeros((0, 4, 4))
-        count = max(1, math.ceil(abs(remaining) / step))
-        states = fitted.state + np.linspace(0.0, remaining, count + 1)[1:]
-        return joint_motion(fitted.joint, states) @ grasp
 
     def look(self) -> None:
         """Point the picture camera at the object and the arm from the side."""
