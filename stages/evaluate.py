@@ -6,7 +6,9 @@ and each test set (sim test, held-out categories, PartNet-Mobility, recordings),
 ``metrics/evaluate/<model>.json`` (per set: overall and per category, axis 1-3 direction and
 position errors with 95 % CIs, state errors, DoF / type / order accuracy; what ``dvc metrics
 diff`` compares), ``metrics/evaluate/paired_<featured>.json`` (the featured model against
-each other one, sample by sample: ``pipeline.scoring.paired``), ``reports/results.md``
+each other one, sample by sample: ``pipeline.scoring.paired``), ``metrics/evaluate/front.json``
+(per set, how far the estimated fronts are from the true ones: ``evaluation.front_error``),
+``reports/results.md``
 (the paper's table shape, then the paired differences), and pictures under
 ``plots/evaluate`` (error distributions, a sample, the paired differences). The pictures are
 built in a staging folder and swapped in whole; the report and the metrics are written
@@ -19,18 +21,30 @@ import copy
 import logging
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 from torch import nn
 
 from pipeline.evaluation.evaluate_params import EvaluateParams
+from pipeline.evaluation.front_error import front_errors, summarize_fronts
 from pipeline.evaluation.results import paired_table, plot_errors, plot_paired, plot_prediction, results_table
-from pipeline.evaluation.test_sets import Evaluated, by_sample, default_test_sets, evaluate, load_predictor
+from pipeline.evaluation.test_sets import (
+    Evaluated,
+    TestSet,
+    by_sample,
+    default_test_sets,
+    evaluate,
+    load_predictor,
+    set_rows,
+)
 from pipeline.io import atomic_write_text, staged_folder
 from pipeline.scoring import paired_errors, summarize, summarize_pairs, write_metrics
 from pipeline.scoring.paired import PairedErrors
 from pipeline.stage import open_stage
 
 log = logging.getLogger("evaluate")
+#: What the front scores read of a row.
+FRONT_COLUMNS = ("sample_id", "category", "source", "camera_pose", "front_yaw")
 
 
 def _predictors(
@@ -102,6 +116,26 @@ def main() -> None:
     for name, by_set in metrics.items():
         write_metrics(by_set, Path(params.metrics) / f"{name}.json")
     write_metrics(paired, Path(params.metrics) / f"paired_{featured}.json")
+    write_metrics(_fronts(sets), Path(params.metrics) / "front.json")
+
+
+def _fronts(sets: list[TestSet]) -> dict[str, dict[str, Any]]:
+    """Per set with a scored front, how far the estimated fronts are from the true ones."""
+    found: dict[str, dict[str, Any]] = {}
+    for test_set in sets:
+        errors = list(front_errors(set_rows(test_set, FRONT_COLUMNS)))
+        if errors:
+            found[test_set.name] = summary = summarize_fronts(errors)
+            overall = summary["overall"]
+            log.info(
+                "front on %s: %d samples, mean %s deg, %d a quarter turn off, %d a half turn",
+                test_set.name,
+                overall["samples"],
+                overall["error_deg"]["mean"],
+                overall["quarter_turns"],
+                overall["half_turns"],
+            )
+    return found
 
 
 def _pictures(

@@ -2,7 +2,8 @@
 
 Reads params ``readme``; writes the axis-1 errors of every model on every test set
 (``metrics/evaluate``), the featured model against each other one per category of a set
-(``featured``, ``paired_set``), the planning success (``metrics/plan.json``) and a sample picture
+(``featured``, ``paired_set``), how far the estimated fronts are (``front.json``, where the
+evaluate stage wrote one), the planning success (``metrics/plan.json``) and a sample picture
 (copied to ``reports/sample.png``, which git keeps) between the README's results markers.
 """
 
@@ -28,7 +29,9 @@ def main() -> None:
         shutil.copyfile(params.source_picture, temporary)
     paired_file = Path(params.evaluate) / f"paired_{params.featured}.json"
     paired = (json.loads(paired_file.read_text()), params.featured, params.paired_set)
-    section = results_section(evaluated, planned, list(params.sets), params.picture, paired)
+    front_file = Path(params.evaluate) / "front.json"
+    fronts = json.loads(front_file.read_text()) if front_file.is_file() else None
+    section = results_section(evaluated, planned, list(params.sets), params.picture, paired, fronts)
     readme = Path(params.readme)
     atomic_write_text(readme, replace_section(readme.read_text(), section))
 

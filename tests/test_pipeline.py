@@ -136,6 +136,8 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     assert unshrunk["partnet_test"]["overall"]["samples"] == 1
     assert evaluated["held_out"]["overall"]["samples"] == 1
     assert "| overall | pokenet |" in (work / "reports" / "results.md").read_text()
+    fronts = json.loads((work / "metrics" / "evaluate" / "front.json").read_text())
+    assert fronts["partnet_test"]["per_category"]["microwave"]["samples"] == 1
     paired = json.loads((work / "metrics" / "evaluate" / "paired_pokenet.json").read_text())
     assert paired["partnet_test"]["gru"]["overall"]["samples"] == 1  # sample by sample, the same one
     assert "| against | microwave |" in (work / "README.md").read_text()

@@ -111,16 +111,39 @@ def _planning_table(source: str, by_plan: dict[str, Any]) -> list[str]:
     return lines
 
 
+def front_line(fronts: dict[str, Any], sets: list[str]) -> list[str]:
+    """Markdown lines: per set of ``sets`` in ``fronts`` (``metrics/evaluate/front.json``), how
+    many estimated fronts are off, a quarter and a half turn among them."""
+    parts = []
+    for name in sets:
+        overall = fronts.get(name, {}).get("overall")
+        if overall:
+            off = round(overall["off_share"]["mean"] * overall["samples"])
+            parts.append(
+                f"{name} {off} of {overall['samples']} ({overall['quarter_turns']} a quarter turn, "
+                f"{overall['half_turns']} a half)"
+            )
+    if not parts:
+        return []
+    return [
+        "",
+        "The object frame's front, estimated from the clouds, against the true one "
+        "(`metrics/evaluate/front.json`; doors and drawers, a lid's frame follows the lid): off by "
+        "more than 20° on " + "; ".join(parts) + ".",
+    ]
+
+
 def results_section(
     evaluated: dict[str, dict[str, Any]],
     planned: dict[str, Any] | None,
     sets: list[str],
     picture: str,
     paired: tuple[dict[str, Any], str, str] | None = None,
+    fronts: dict[str, Any] | None = None,
 ) -> str:
     """Markdown: axis-1 errors per model and test set, with ``paired`` (the paired metrics, the
-    featured model, the set) the featured model against each other per category, planning
-    success per category, and a picture."""
+    featured model, the set) the featured model against each other per category, how far the
+    estimated fronts are (``fronts``), planning success per category, and a picture."""
     lines = [
         "Axis-1 direction (mean ± half its 95 % CI) / position errors over each test set, n samples "
         "(`reports/results.md` has every category and axis):",
@@ -133,6 +156,7 @@ def results_section(
     section = paired_section(*paired) if paired else []
     if section:
         lines += ["", *section]
+    lines += front_line(fronts or {}, sets)
     if planned:
         lines += [
             "",

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -71,11 +71,12 @@ def load_predictor(source: str | Path, points: int | None = None) -> tuple[nn.Mo
     return model, points or trained_points(card)
 
 
-def _groups(test_set: TestSet) -> Iterator[dict[str, Any]]:
+def _groups(test_set: TestSet, columns: Sequence[str] = COLUMNS) -> Iterator[dict[str, Any]]:
+    """The set's rows, ``columns`` of them (``category`` and ``source`` among them), a row group at a time."""
     if test_set.split not in DatasetInfo.read(Path(test_set.root)).splits:
         return  # a split that holds no samples (few recordings): the set is empty
     dataset = open_dataset(test_set.root, test_set.split)
-    for group in dataset.iter_arrays(COLUMNS):
+    for group in dataset.iter_arrays(columns):
         keep = [
             i
             for i in range(len(group["sample_id"]))
@@ -181,6 +182,13 @@ def by_sample(evaluated: list[Evaluated]) -> dict[str, SampleComparison]:
     if len(found) != len(evaluated):
         raise ValueError(f"{len(evaluated) - len(found)} sample ids occur twice in one test set")
     return found
+
+
+def set_rows(test_set: TestSet, columns: Sequence[str]) -> Iterator[dict[str, Any]]:
+    """The set's rows one at a time, ``columns`` of them (``category`` and ``source`` among them)."""
+    for group in _groups(test_set, columns):
+        for i in range(len(group["sample_id"])):
+            yield {k: v[i] for k, v in group.items()}
 
 
 def unseen_categories(root: str | Path) -> set[str]:

@@ -6,7 +6,9 @@ from typing import Any
 
 import pytest
 
+from pipeline.evaluation.front_error import front_errors, summarize_fronts
 from pipeline.evaluation.readme_section import END, START, paired_section, replace_section, results_section
+from tests.evaluation.test_front_error import _row
 
 
 def _set(direction: float, position: float, samples: int, half: float | None = None) -> dict[str, Any]:
@@ -59,3 +61,11 @@ def test_the_paired_row_shows_differences_at_the_floor_with_their_sign() -> None
     lines = paired_section(paired, "pokenet", "sim_test")
     assert lines[-1] == "| gru | +0.0012° · 0.35 · p 0.014 | -6.1° · 0.74 · p 9.7e-05 |"
     assert paired_section(paired, "pokenet", "held_out") == []
+
+
+def test_the_fronts_line_counts_the_fronts_off_per_set() -> None:
+    fronts = {"partnet_unseen": summarize_fronts(front_errors([_row(1.0), _row(90.0), _row(179.0)]))}
+    section = results_section({}, None, ["partnet_test", "partnet_unseen"], "p.png", fronts=fronts)
+    assert "on partnet_unseen 2 of 3 (1 a quarter turn, 1 a half)." in section
+    assert "partnet_test" not in section.split("front.json")[1]
+    assert "front.json" not in results_section({}, None, ["partnet_test"], "p.png")
