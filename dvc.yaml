@@ -264,6 +264,7 @@ stages:
       - pipeline/refinement
       - pipeline/scoring
       - pipeline/shards
+      - pipeline/sim
       - pipeline/training
       - ${train.output}/pokenet
       - ${train.output}/gru

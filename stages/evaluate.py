@@ -26,7 +26,7 @@ from typing import Any
 from torch import nn
 
 from pipeline.evaluation.evaluate_params import EvaluateParams
-from pipeline.evaluation.front_error import front_errors, summarize_fronts
+from pipeline.evaluation.front_error import FRONT_COLUMNS, front_errors, summarize_fronts
 from pipeline.evaluation.results import paired_table, plot_errors, plot_paired, plot_prediction, results_table
 from pipeline.evaluation.test_sets import (
     Evaluated,
@@ -40,11 +40,12 @@ from pipeline.evaluation.test_sets import (
 from pipeline.io import atomic_write_text, staged_folder
 from pipeline.scoring import paired_errors, summarize, summarize_pairs, write_metrics
 from pipeline.scoring.paired import PairedErrors
+from pipeline.shards.info import DatasetInfo
 from pipeline.stage import open_stage
 
 log = logging.getLogger("evaluate")
-#: What the front scores read of a row.
-FRONT_COLUMNS = ("sample_id", "category", "source", "camera_pose", "front_yaw")
+#: What the front scores read of a row: ``FRONT_COLUMNS`` and the object's id, for its folder.
+FRONT_ROW = (*FRONT_COLUMNS, "object_id")
 
 
 def _predictors(
@@ -116,14 +117,22 @@ def main() -> None:
     for name, by_set in metrics.items():
         write_metrics(by_set, Path(params.metrics) / f"{name}.json")
     write_metrics(paired, Path(params.metrics) / f"paired_{featured}.json")
-    write_metrics(_fronts(sets), Path(params.metrics) / "front.json")
+    write_metrics(_fronts(sets, params.sim), Path(params.metrics) / "front.json")
 
 
-def _fronts(sets: list[TestSet]) -> dict[str, dict[str, Any]]:
-    """Per set with a scored front, how far the estimated fronts are from the true ones."""
+def _fronts(sets: list[TestSet], sim: str) -> dict[str, dict[str, Any]]:
+    """Per set with a scored front, how far the estimated fronts are from the true ones (each
+    object rebuilt as the sim dataset's provenance says it was rendered)."""
+    info = DatasetInfo.read(Path(sim))
+    rendered = info.provenance["params"]
+    max_joints, real_size = int(rendered["max_joints"]), bool(rendered["partnet_real_size"])
     found: dict[str, dict[str, Any]] = {}
     for test_set in sets:
-        errors = list(front_errors(set_rows(test_set, FRONT_COLUMNS)))
+        rows = (
+            {**row, "folder": info.objects.get(str(row["object_id"]), {}).get("folder", "")}
+            for row in set_rows(test_set, FRONT_ROW)
+        )
+        errors = list(front_errors(rows, max_joints, real_size))
         if errors:
             found[test_set.name] = summary = summarize_fronts(errors)
             overall = summary["overall"]

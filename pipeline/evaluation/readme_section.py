@@ -127,9 +127,9 @@ def front_line(fronts: dict[str, Any], sets: list[str]) -> list[str]:
         return []
     return [
         "",
-        "The object frame's front, estimated from the clouds, against the true one "
-        "(`metrics/evaluate/front.json`; doors and drawers, a lid's frame follows the lid): off by "
-        "more than 20° on " + "; ".join(parts) + ".",
+        "The object frame's front, estimated from the clouds, against the face the operated doors "
+        "and drawers are on (`metrics/evaluate/front.json`; lids have none): off by more than 20° "
+        "on " + "; ".join(parts) + ".",
     ]
 
 

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import pytest
 
-from pipeline.evaluation.front_error import front_errors, summarize_fronts
+from pipeline.evaluation.front_error import front_error, summarize_fronts
 from pipeline.evaluation.readme_section import END, START, paired_section, replace_section, results_section
-from tests.evaluation.test_front_error import _row
 
 
 def _set(direction: float, position: float, samples: int, half: float | None = None) -> dict[str, Any]:
@@ -64,7 +64,8 @@ def test_the_paired_row_shows_differences_at_the_floor_with_their_sign() -> None
 
 
 def test_the_fronts_line_counts_the_fronts_off_per_set() -> None:
-    fronts = {"partnet_unseen": summarize_fronts(front_errors([_row(1.0), _row(90.0), _row(179.0)]))}
+    errors = [front_error(f"t{off}", "table", math.radians(off), [0.0]) for off in (1.0, 90.0, 179.0)]
+    fronts = {"partnet_unseen": summarize_fronts(e for e in errors if e is not None)}
     section = results_section({}, None, ["partnet_test", "partnet_unseen"], "p.png", fronts=fronts)
     assert "on partnet_unseen 2 of 3 (1 a quarter turn, 1 a half)." in section
     assert "partnet_test" not in section.split("front.json")[1]
