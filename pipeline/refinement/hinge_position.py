@@ -1,17 +1,23 @@
 """Predicted hinge lines moved to where the clouds say the parts turn about.
 
 Each revolute joint is fitted on its own frames: from the last before its predicted states
-move to the last before another joint's do. Points of a frame farther than ``MOVED_M`` from
-every point of the window's first frame are where the part has gone; points of the first frame
-that far from the frame of largest turn are where it was. In each frame the predicted states
-have turned at least ``MIN_TURN_DEG``, ICP (open3d, point-to-point, correspondences within
-``ICP_SHARE`` of the object's extent) registers where the part was onto where it has gone,
-started from the predicted turn. The registrations that match at least ``MIN_FITNESS`` of their
-points and turn at least ``MIN_ICP_TURN_DEG`` share one centre of rotation across the
-predicted direction (least squares over all of them: a flat door slides along itself in any
-one registration, less so in all at once); the hinge line is moved through it, unless that is
-more than ``MAX_SHIFT_SHARE`` of the extent away. Directions and states stay as predicted.
-"""
+move to the last before another joint's do. Points of the window's first frame farther than
+``MOVED_SPACINGS`` point spacings (at least ``MOVED_M``) from every point of the frame of
+largest predicted turn are the part where it was (the clouds are sampled afresh each frame,
+so a fixed gap below their spacing calls most points moved). ICP (open3d, point-to-point,
+correspondences within ``CHAINED_SHARE`` of the object's extent) registers that part onto
+each later frame's whole cloud, each frame started from the one before: a step at a time it
+follows the part whatever the predicted states say. Each registration is then refined onto
+where the part has gone (that frame's points off the first's, within ``MOVED_SHARE``), so
+that the standing body beside the hinge does not pull it. Where that gives no centre near
+the line (a laptop's lid slides along its base), the part is registered onto where it has
+gone from the predicted turn instead. Of either, the registrations of frames the predicted
+states turn at least ``MIN_TURN_DEG``, that match at least ``MIN_FITNESS`` of the part and
+turn at least ``MIN_ICP_TURN_DEG`` about an axis within ``MAX_AXIS_DEG`` of the predicted
+direction share one centre of rotation across it (least squares over all of them: a flat
+door slides along itself in any one registration, less so in all at once); the hinge line is
+moved through it, unless that is more than ``MAX_SHIFT_SHARE`` of the extent away.
+Directions and states stay as predicted."""
 
 from __future__ import annotations
 
@@ -21,20 +27,26 @@ import numpy as np
 import open3d as o3d
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
 
 from pipeline.geometry import nearest_point_on_line, rotation_about_axis
 from pipeline.oksm import OKSM, Joint, JointType
 
 Array = NDArray[np.float64]
 
-#: Distance (m) to the first frame's nearest point beyond which a point has moved.
+#: Least distance (m) to the other frame's nearest point of a point that moved.
 MOVED_M = 0.01
+#: ... and in point spacings (the median distance between neighbours of the other frame).
+MOVED_SPACINGS = 1.5
 #: Least predicted turn (degrees) of a frame registered.
 MIN_TURN_DEG = 10.0
-#: ICP's correspondence distance, as a share of the object's extent (frame 0's box diagonal).
-ICP_SHARE = 0.02
+#: ICP's correspondence distance, as a share of the object's extent (frame 0's box diagonal):
+#: chained onto whole clouds, and onto the moved points.
+CHAINED_SHARE, MOVED_SHARE = 0.03, 0.02
 #: Least share of the moved points ICP matches for a registration to count.
 MIN_FITNESS = 0.3
+#: Largest angle (degrees) between a registration's rotation axis and the predicted direction.
+MAX_AXIS_DEG = 10.0
 #: Least turn (degrees) of a registration that counts: a smaller one places the centre poorly.
 MIN_ICP_TURN_DEG = 5.0
 #: Largest move of a hinge line, as a share of the extent: beyond it the clouds are not trusted.
@@ -49,20 +61,32 @@ def _cloud(points: Array) -> o3d.geometry.PointCloud:
     return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
 
 
-def _moved(points: Array, reference: cKDTree) -> Array:
-    """The points farther than ``MOVED_M`` from every point of the ``reference`` tree."""
-    distance, _ = reference.query(points)
-    moved: Array = points[distance > MOVED_M]
+def _moved(points: Array, reference: Array) -> Array:
+    """The points farther than ``MOVED_SPACINGS`` point spacings of ``reference`` (N, 3), and
+    at least ``MOVED_M``, from every point of it."""
+    tree = cKDTree(reference)
+    spacing = float(np.median(tree.query(reference, k=2)[0][:, 1]))
+    distance, _ = tree.query(points)
+    moved: Array = points[distance > max(MOVED_M, MOVED_SPACINGS * spacing)]
     return moved
+
+
+def _turn(rotation: Array) -> tuple[float, Array]:
+    """Angle (degrees) and unit axis of ``rotation`` (3, 3); the axis is zero without a turn."""
+    vector = Rotation.from_matrix(rotation).as_rotvec()
+    angle = float(np.linalg.norm(vector))
+    return float(np.degrees(angle)), vector / angle if angle > 1e-12 else np.zeros(3)
 
 
 def turning_centre(transforms: list[Array], direction: Array) -> Array | None:
     """The point, across unit ``direction``, that rigid ``transforms`` ((4, 4) each) all turn
-    about (least squares); None when none turns at least ``MIN_ICP_TURN_DEG``."""
+    about (least squares), of those turning at least ``MIN_ICP_TURN_DEG`` about an axis within
+    ``MAX_AXIS_DEG`` of ``direction``; None when there is none."""
     rows, values = [], []
     for transform in transforms:
         rotation, translation = transform[:3, :3], transform[:3, 3]
-        if np.degrees(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0))) >= MIN_ICP_TURN_DEG:
+        angle, axis = _turn(rotation)
+        if angle >= MIN_ICP_TURN_DEG and abs(float(axis @ direction)) >= np.cos(np.radians(MAX_AXIS_DEG)):
             rows.append(np.eye(3) - rotation)  # R c + t = c for c on the axis, along it aside
             values.append(translation - (translation @ direction) * direction)
     if not rows:
@@ -87,29 +111,80 @@ def _window(onsets: list[int], k: int, frames: int) -> tuple[int, int]:
     return first, (min(later) - 1 if later else frames - 1)
 
 
-def _registrations(joint: Joint, points: Array, extent: float) -> list[Array]:
-    """Transforms (4, 4) of the registrations, over ``points`` ((T, N, 3): the joint's window),
-    of where the part was onto where it has gone that match ``MIN_FITNESS`` of their points."""
+def _icp(source: Array, target: Array, distance: float, start: Array) -> tuple[Array, float]:
+    """Point-to-point ICP of ``source`` onto ``target`` ((N, 3) each) from ``start`` (4, 4),
+    correspondences within ``distance``: the transform and the share of ``source`` matched."""
+    result = o3d.pipelines.registration.registration_icp(
+        _cloud(source),
+        _cloud(target),
+        distance,
+        start,
+        o3d.pipelines.registration.TransformationEstimationPointToPoint(),
+        o3d.pipelines.registration.ICPConvergenceCriteria(max_iteration=50),
+    )
+    return np.asarray(result.transformation), float(result.fitness)
+
+
+def _chained(joint: Joint, points: Array, extent: float) -> list[Array]:
+    """Transforms (4, 4) of the part where it was in ``points`` ((T, N, 3): the joint's
+    window) onto each later frame's whole cloud, each started from the one before, of the
+    frames ``joint`` turns ``MIN_TURN_DEG`` and more whose registration matches ``MIN_FITNESS``
+    of the part; each then refined onto where the part has gone (``_onto_gone``)."""
     states = np.asarray(joint.states, np.float64) - float(joint.states[0])
-    was = _moved(points[0], cKDTree(points[int(np.argmax(np.abs(states)))]))
+    was = _moved(points[0], points[int(np.argmax(np.abs(states)))])
     if len(was) < MIN_POINTS:
         return []
-    source, first, transforms = _cloud(was), cKDTree(points[0]), []
-    for t in np.flatnonzero(np.abs(states) >= np.radians(MIN_TURN_DEG)):
-        gone = _moved(points[t], first)
-        if len(gone) < MIN_POINTS:
-            continue
-        result = o3d.pipelines.registration.registration_icp(
-            source,
-            _cloud(gone),
-            ICP_SHARE * extent,
-            rotation_about_axis(joint.direction, joint.position, states[t])[0],
-            o3d.pipelines.registration.TransformationEstimationPointToPoint(),
-            o3d.pipelines.registration.ICPConvergenceCriteria(max_iteration=50),
-        )
-        if result.fitness >= MIN_FITNESS:
-            transforms.append(np.asarray(result.transformation))
+    pose, transforms = np.eye(4), []
+    for t in range(1, len(points)):
+        pose, fitness = _icp(was, points[t], CHAINED_SHARE * extent, pose)
+        if abs(states[t]) >= np.radians(MIN_TURN_DEG) and fitness >= MIN_FITNESS:
+            refined = _onto_gone(was, points[t], points[0], extent, pose)
+            transforms.append(pose if refined is None else refined)
     return transforms
+
+
+def _onto_gone(was: Array, frame: Array, first: Array, extent: float, start: Array) -> Array | None:
+    """The transform (4, 4) of ``was`` onto where the part has gone in ``frame`` (its points off
+    ``first``), from ``start``, within ``MOVED_SHARE`` of ``extent``; None where too few points
+    moved or ICP matches under ``MIN_FITNESS`` of ``was``."""
+    gone = _moved(frame, first)
+    if len(gone) < MIN_POINTS:
+        return None
+    pose, fitness = _icp(was, gone, MOVED_SHARE * extent, start)
+    return pose if fitness >= MIN_FITNESS else None
+
+
+def _from_predicted(joint: Joint, points: Array, extent: float) -> list[Array]:
+    """Transforms (4, 4) of the part where it was onto where it has gone (``_onto_gone``) in each
+    frame ``joint`` turns ``MIN_TURN_DEG`` and more, each started from the predicted turn."""
+    states = np.asarray(joint.states, np.float64) - float(joint.states[0])
+    was = _moved(points[0], points[int(np.argmax(np.abs(states)))])
+    if len(was) < MIN_POINTS:
+        return []
+    transforms = []
+    for t in np.flatnonzero(np.abs(states) >= np.radians(MIN_TURN_DEG)):
+        turned = rotation_about_axis(joint.direction, joint.position, states[t])[0]
+        pose = _onto_gone(was, points[t], points[0], extent, turned)
+        if pose is not None:
+            transforms.append(pose)
+    return transforms
+
+
+#: The registrations tried, in order, until one gives a centre: chained, then from the prediction.
+REGISTRATIONS = (_chained, _from_predicted)
+
+
+def _fitted_position(joint: Joint, points: Array, extent: float) -> Array | None:
+    """The point of ``joint``'s line moved through the centre the first of ``REGISTRATIONS``
+    to give one within ``MAX_SHIFT_SHARE`` of ``extent`` finds on ``points`` (its window); None
+    where none does."""
+    for registrations in REGISTRATIONS:
+        centre = turning_centre(registrations(joint, points, extent), joint.direction)
+        if centre is not None:
+            position = nearest_point_on_line(joint.position, centre, joint.direction)
+            if np.linalg.norm(position - joint.position) <= MAX_SHIFT_SHARE * extent:
+                return position
+    return None
 
 
 def fitted_hinge_position(oksm: OKSM, points: Array) -> OKSM:
@@ -127,11 +202,8 @@ def fitted_hinge_position(oksm: OKSM, points: Array) -> OKSM:
         if joint.type is not JointType.REVOLUTE or last <= first:
             continue
         window = replace(joint, states=joint.states[first : last + 1])
-        centre = turning_centre(_registrations(window, points[first : last + 1], extent), joint.direction)
-        if centre is None:
-            continue
-        position = nearest_point_on_line(joint.position, centre, joint.direction)
-        if np.linalg.norm(position - joint.position) <= MAX_SHIFT_SHARE * extent:
+        position = _fitted_position(window, points[first : last + 1], extent)
+        if position is not None:
             joints[k] = replace(joint, position=position)
     unchanged = all(a is b for a, b in zip(joints, oksm.joints, strict=True))
     return oksm if unchanged else replace(oksm, joints=tuple(joints))

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pipeline.geometry import rotation_about_axis
+from pipeline.geometry import point_line_distance, rotation_about_axis
 from pipeline.oksm import OKSM, Joint
-from pipeline.refinement.hinge_position import fitted_hinge_position, turning_centre
+from pipeline.refinement.hinge_position import REGISTRATIONS, fitted_hinge_position, turning_centre
 from pipeline.scoring.comparison import position_error_cm
 from tests.refinement.turning import HINGE, door_clouds, one_hinge
 
@@ -23,6 +23,21 @@ def test_the_centre_of_turns_is_found_across_their_axis() -> None:
     assert centre is not None
     np.testing.assert_allclose(centre, through - (through @ axis) * axis, atol=1e-9)
     assert turning_centre(turns[:1], axis) is None  # 2°: too little turn to place it
+    across = rotation_about_axis(np.array([0.0, 0.8, -0.6]), through, np.radians([30.0, 60.0]))
+    assert turning_centre(list(across), axis) is None  # turns about another axis say nothing of this one
+
+
+@pytest.mark.parametrize("scale", [0.6, 1.0, 1.4])
+def test_sparse_clouds_and_wrong_states_still_place_the_hinge(scale: float) -> None:
+    """800 points a frame (3-4 cm apart, as a shard's 1024 on a real-sized cabinet) and
+    predicted states 40 % short or long: the part is followed a frame at a time, so a hinge
+    6 cm off comes onto the true one."""
+    for seed in range(3):
+        points, states = door_clouds(seed=seed)
+        true = one_hinge(DOWN, states).joints[0]
+        predicted = one_hinge(DOWN, scale * states, position=HINGE + np.array([0.0, 0.06, 0.0]))
+        fitted = fitted_hinge_position(predicted, points).joints[0]
+        assert position_error_cm(fitted, true) < 0.5, (seed, position_error_cm(fitted, true))
 
 
 def test_a_hinge_placed_off_the_door_edge_is_moved_near_it() -> None:
@@ -70,3 +85,16 @@ def test_each_joint_is_fitted_on_its_own_frames() -> None:
     true = one_hinge(DOWN, states).joints[0]
     assert position_error_cm(fitted.joints[0], true) < 2.5  # 5 cm before
     assert fitted.joints[1] is slide
+
+
+def test_each_way_of_registering_alone_finds_the_door_turning_about_its_hinge() -> None:
+    """The chained registrations and, where they give no centre, those from the predicted
+    turn: with the predicted states right, either places a hinge 6 cm off within 1 cm."""
+    points, states = door_clouds(seed=1)
+    extent = float(np.linalg.norm(points[0].max(axis=0) - points[0].min(axis=0)))
+    off = one_hinge(DOWN, states, position=HINGE + np.array([0.0, 0.06, 0.0])).joints[0]
+    for registrations in REGISTRATIONS:
+        transforms = registrations(off, points, extent)
+        centre = turning_centre(transforms, DOWN)
+        assert centre is not None and len(transforms) >= 3, registrations.__name__
+        assert point_line_distance(centre, HINGE, DOWN) < 0.01, registrations.__name__
