@@ -295,6 +295,8 @@ stages:
       - pipeline/vulkan.py
       - pipeline/workers
       - pipeline/clouds
+      - pipeline/evaluation/__init__.py
+      - pipeline/evaluation/test_objects.py
       - pipeline/geometry
       - pipeline/networks
       - pipeline/oksm

@@ -23,10 +23,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from pipeline.evaluation.test_objects import rebuilt_object
 from pipeline.geometry.transforms import gravity_frame
 from pipeline.scoring.summary import mean_ci, proportion_ci
 from pipeline.sim.objects import SimObject
-from pipeline.sim.sample import SampleTask, build_object
 
 Array = NDArray[np.float64]
 
@@ -91,17 +91,9 @@ def front_errors(
         for row in rows:
             if row["source"] not in ("procedural", "partnet"):
                 continue
-            task = SampleTask(
-                str(row["sample_id"]),
-                str(row["category"]),
-                str(row["source"]),
-                int(row["seed"]),
-                "test",
-                str(row.get("folder", "")),
-            )
-            obj = build_object(task, Path(workdir), max_joints, real_size)
+            obj = rebuilt_object(row, Path(workdir), max_joints, real_size)
             faces = [face_yaw(face, row["camera_pose"]) for face in object_faces(obj)]
-            found = front_error(task.sample_id, task.category, row["front_yaw"], faces)
+            found = front_error(str(row["sample_id"]), str(row["category"]), row["front_yaw"], faces)
             if found is not None:
                 yield found
 

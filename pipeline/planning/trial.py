@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from pipeline.evaluation.test_objects import rebuilt_object
 from pipeline.oksm import OKSM, oksm_from_dict
 from pipeline.planning.adapt import AdaptConfig, straight_pulls
 from pipeline.planning.execute import ExecutionConfig, execute
@@ -27,7 +28,6 @@ from pipeline.planning.paths import PathConfig, transform_oksm
 from pipeline.planning.robot import RobotConfig
 from pipeline.scoring.summary import paired_successes, proportion_ci
 from pipeline.sim.objects import SimObject
-from pipeline.sim.sample import SampleTask, build_object
 from pipeline.workers import PROCESSES, ExecutorParams, fan_out
 
 log = logging.getLogger(__name__)
@@ -103,15 +103,7 @@ class _ObjectJob:
 
 def _rebuild(row: dict[str, Any], config: TrialConfig, workdir: Path) -> SimObject:
     """The row's object as it was rendered (same seed, joints and, for PartNet, size)."""
-    task = SampleTask(
-        str(row["sample_id"]),
-        str(row["category"]),
-        str(row["source"]),
-        int(row["seed"]),
-        "test",
-        str(row["folder"]),
-    )
-    return build_object(task, workdir, config.max_joints, config.real_size)
+    return rebuilt_object(row, workdir, config.max_joints, config.real_size)
 
 
 def _object_trials(job: _ObjectJob) -> list[Trial]:
