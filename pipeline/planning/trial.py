@@ -27,7 +27,6 @@ from pipeline.planning.outcome import ExecutionResult, JointOutcome
 from pipeline.planning.paths import PathConfig, transform_oksm
 from pipeline.planning.robot import RobotConfig
 from pipeline.scoring.summary import paired_successes, proportion_ci
-from pipeline.sim.objects import SimObject
 from pipeline.workers import PROCESSES, ExecutorParams, fan_out
 
 log = logging.getLogger(__name__)
@@ -101,18 +100,13 @@ class _ObjectJob:
     """Pictures per joint of each ``PICTURED`` plan's execution (0: none)."""
 
 
-def _rebuild(row: dict[str, Any], config: TrialConfig, workdir: Path) -> SimObject:
-    """The row's object as it was rendered (same seed, joints and, for PartNet, size)."""
-    return rebuilt_object(row, workdir, config.max_joints, config.real_size)
-
-
 def _object_trials(job: _ObjectJob) -> list[Trial]:
     """Both plans of one object, each on a freshly built scene."""
     row, config = job.row, job.config
     trials = []
     try:
         with tempfile.TemporaryDirectory(prefix="oksm-plan-") as workdir:
-            obj = _rebuild(row, config, Path(workdir))
+            obj = rebuilt_object(row, Path(workdir), config.max_joints, config.real_size)
             world_from_camera = np.asarray(row["camera_pose"], np.float64).reshape(4, 4)
             truth = transform_oksm(oksm_from_dict(row["oksm"]), world_from_camera)
             grasps = [joint.contact_pose for joint in truth.joints]

@@ -21,7 +21,7 @@ Directions and states stay as predicted."""
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import open3d as o3d
@@ -61,14 +61,36 @@ def _cloud(points: Array) -> o3d.geometry.PointCloud:
     return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
 
 
-def _moved(points: Array, reference: Array) -> Array:
-    """The points farther than ``MOVED_SPACINGS`` point spacings of ``reference`` (N, 3), and
-    at least ``MOVED_M``, from every point of it."""
-    tree = cKDTree(reference)
-    spacing = float(np.median(tree.query(reference, k=2)[0][:, 1]))
-    distance, _ = tree.query(points)
-    moved: Array = points[distance > max(MOVED_M, MOVED_SPACINGS * spacing)]
-    return moved
+@dataclass(frozen=True)
+class _Reference:
+    """A cloud's tree and the gap beyond which a point is off it."""
+
+    tree: cKDTree
+    gap: float
+    """``MOVED_SPACINGS`` times the cloud's median neighbour spacing, at least ``MOVED_M``."""
+
+    @classmethod
+    def of(cls, cloud: Array) -> _Reference:
+        tree = cKDTree(cloud)
+        spacing = float(np.median(tree.query(cloud, k=2)[0][:, 1]))
+        return cls(tree, max(MOVED_M, MOVED_SPACINGS * spacing))
+
+    def off(self, points: Array) -> Array:
+        """The ``points`` farther than ``gap`` from every point of the cloud."""
+        off: Array = points[self.tree.query(points)[0] > self.gap]
+        return off
+
+
+@dataclass(frozen=True)
+class _Part:
+    """What both ways of registering share over a joint's window."""
+
+    was: Array
+    """The part where it was: first-frame points off the frame of largest predicted turn."""
+    first: _Reference
+    """The window's first frame."""
+    extent: float
+    """The object's extent (frame 0's box diagonal), m."""
 
 
 def _turn(rotation: Array) -> tuple[float, Array]:
@@ -125,49 +147,51 @@ def _icp(source: Array, target: Array, distance: float, start: Array) -> tuple[A
     return np.asarray(result.transformation), float(result.fitness)
 
 
-def _chained(joint: Joint, points: Array, extent: float) -> list[Array]:
-    """Transforms (4, 4) of the part where it was in ``points`` ((T, N, 3): the joint's
-    window) onto each later frame's whole cloud, each started from the one before, of the
-    frames ``joint`` turns ``MIN_TURN_DEG`` and more whose registration matches ``MIN_FITNESS``
-    of the part; each then refined onto where the part has gone (``_onto_gone``)."""
+def _chained(joint: Joint, points: Array, part: _Part) -> list[Array]:
+    """Transforms (4, 4) of ``part`` where it was in ``points`` ((T, N, 3): the joint's window)
+    onto each later frame's whole cloud, each started from the one before, of the frames
+    ``joint`` turns ``MIN_TURN_DEG`` and more whose registration matches ``MIN_FITNESS`` of the
+    part; each then refined onto where the part has gone (``_onto_gone``)."""
     states = np.asarray(joint.states, np.float64) - float(joint.states[0])
-    was = _moved(points[0], points[int(np.argmax(np.abs(states)))])
-    if len(was) < MIN_POINTS:
-        return []
     pose, transforms = np.eye(4), []
     for t in range(1, len(points)):
-        pose, fitness = _icp(was, points[t], CHAINED_SHARE * extent, pose)
+        pose, fitness = _icp(part.was, points[t], CHAINED_SHARE * part.extent, pose)
         if abs(states[t]) >= np.radians(MIN_TURN_DEG) and fitness >= MIN_FITNESS:
-            refined = _onto_gone(was, points[t], points[0], extent, pose)
+            refined = _onto_gone(part, points[t], pose)
             transforms.append(pose if refined is None else refined)
     return transforms
 
 
-def _onto_gone(was: Array, frame: Array, first: Array, extent: float, start: Array) -> Array | None:
-    """The transform (4, 4) of ``was`` onto where the part has gone in ``frame`` (its points off
-    ``first``), from ``start``, within ``MOVED_SHARE`` of ``extent``; None where too few points
-    moved or ICP matches under ``MIN_FITNESS`` of ``was``."""
-    gone = _moved(frame, first)
+def _onto_gone(part: _Part, frame: Array, start: Array) -> Array | None:
+    """The transform (4, 4) of ``part`` where it was onto where it has gone in ``frame`` (its
+    points off the window's first), from ``start``, within ``MOVED_SHARE`` of the extent; None
+    where too few points moved or ICP matches under ``MIN_FITNESS`` of the part."""
+    gone = part.first.off(frame)
     if len(gone) < MIN_POINTS:
         return None
-    pose, fitness = _icp(was, gone, MOVED_SHARE * extent, start)
+    pose, fitness = _icp(part.was, gone, MOVED_SHARE * part.extent, start)
     return pose if fitness >= MIN_FITNESS else None
 
 
-def _from_predicted(joint: Joint, points: Array, extent: float) -> list[Array]:
-    """Transforms (4, 4) of the part where it was onto where it has gone (``_onto_gone``) in each
-    frame ``joint`` turns ``MIN_TURN_DEG`` and more, each started from the predicted turn."""
+def _from_predicted(joint: Joint, points: Array, part: _Part) -> list[Array]:
+    """Transforms (4, 4) of ``part`` where it was onto where it has gone (``_onto_gone``) in
+    each frame ``joint`` turns ``MIN_TURN_DEG`` and more, each started from the predicted turn."""
     states = np.asarray(joint.states, np.float64) - float(joint.states[0])
-    was = _moved(points[0], points[int(np.argmax(np.abs(states)))])
-    if len(was) < MIN_POINTS:
-        return []
     transforms = []
     for t in np.flatnonzero(np.abs(states) >= np.radians(MIN_TURN_DEG)):
         turned = rotation_about_axis(joint.direction, joint.position, states[t])[0]
-        pose = _onto_gone(was, points[t], points[0], extent, turned)
+        pose = _onto_gone(part, points[t], turned)
         if pose is not None:
             transforms.append(pose)
     return transforms
+
+
+def moving_part(joint: Joint, points: Array, extent: float) -> _Part | None:
+    """``joint``'s part where it was over ``points`` (its window), None with under
+    ``MIN_POINTS`` of it."""
+    states = np.asarray(joint.states, np.float64) - float(joint.states[0])
+    was = _Reference.of(points[int(np.argmax(np.abs(states)))]).off(points[0])
+    return _Part(was, _Reference.of(points[0]), extent) if len(was) >= MIN_POINTS else None
 
 
 #: The registrations tried, in order, until one gives a centre: chained, then from the prediction.
@@ -178,8 +202,11 @@ def _fitted_position(joint: Joint, points: Array, extent: float) -> Array | None
     """The point of ``joint``'s line moved through the centre the first of ``REGISTRATIONS``
     to give one within ``MAX_SHIFT_SHARE`` of ``extent`` finds on ``points`` (its window); None
     where none does."""
+    part = moving_part(joint, points, extent)
+    if part is None:
+        return None
     for registrations in REGISTRATIONS:
-        centre = turning_centre(registrations(joint, points, extent), joint.direction)
+        centre = turning_centre(registrations(joint, points, part), joint.direction)
         if centre is not None:
             position = nearest_point_on_line(joint.position, centre, joint.direction)
             if np.linalg.norm(position - joint.position) <= MAX_SHIFT_SHARE * extent:

@@ -7,7 +7,12 @@ import pytest
 
 from pipeline.geometry import point_line_distance, rotation_about_axis
 from pipeline.oksm import OKSM, Joint
-from pipeline.refinement.hinge_position import REGISTRATIONS, fitted_hinge_position, turning_centre
+from pipeline.refinement.hinge_position import (
+    REGISTRATIONS,
+    fitted_hinge_position,
+    moving_part,
+    turning_centre,
+)
 from pipeline.scoring.comparison import position_error_cm
 from tests.refinement.turning import HINGE, door_clouds, one_hinge
 
@@ -93,8 +98,10 @@ def test_each_way_of_registering_alone_finds_the_door_turning_about_its_hinge() 
     points, states = door_clouds(seed=1)
     extent = float(np.linalg.norm(points[0].max(axis=0) - points[0].min(axis=0)))
     off = one_hinge(DOWN, states, position=HINGE + np.array([0.0, 0.06, 0.0])).joints[0]
+    part = moving_part(off, points, extent)
+    assert part is not None
     for registrations in REGISTRATIONS:
-        transforms = registrations(off, points, extent)
+        transforms = registrations(off, points, part)
         centre = turning_centre(transforms, DOWN)
         assert centre is not None and len(transforms) >= 3, registrations.__name__
         assert point_line_distance(centre, HINGE, DOWN) < 0.01, registrations.__name__
