@@ -231,8 +231,8 @@ evaluate:
   # The refinement after the network (pipeline/refinement), every model but the _unshrunk ones:
   snap_deg: 30                 # a predicted direction this near an object-frame axis (degrees) put on it; hedges between
                                #   two axes stay as predicted; 0: none
-  turn_check: true             # a one-joint prediction's hinge moved onto the object axis its points keep their spread
-                               #   along while the part turns, when the predicted one drifts 1.5x more
+  turn_check: true             # each predicted hinge put on the object axis its part turns about, by ICP of the part
+                               #   through its frames; a one-joint one those do not tell, by the points' spread
   hinge_fit: true              # each predicted hinge line moved through the centre its part's moved points turn about
                                #   in its frames (ICP of where the part was onto where it has gone, from the predicted turn)
   featured: pokenet            # the model drawn in the sample pictures
@@ -249,7 +249,7 @@ plan:
   draws: 2                     # point subsets the model sees of each object, predictions combined (evaluate.draws)
   mirror: true                 # each also seen mirrored, as evaluate.mirror
   snap_deg: 30                 # directions this near an object-frame axis put on it, as evaluate.snap_deg
-  turn_check: true             # a one-joint prediction's hinge checked against the clouds, as evaluate.turn_check
+  turn_check: true             # each predicted hinge checked against the clouds, as evaluate.turn_check
   hinge_fit: true              # its line fitted to the clouds, as evaluate.hinge_fit
   robot:
     urdf: robots/sawyer/sawyer.urdf  # under realdata

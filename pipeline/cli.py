@@ -248,7 +248,7 @@ def _add_draw_options(parser: argparse.ArgumentParser) -> None:
     )
     for key, text in (
         ("mirror", "also see each subset mirrored left to right, the predictions combined"),
-        ("turn_check", "move a one-joint prediction's hinge onto the object axis the clouds turn about"),
+        ("turn_check", "put each predicted hinge on the object axis its part turns about in the clouds"),
         ("hinge_fit", "move each predicted hinge line through the centre the clouds turn about"),
     ):
         flag = "--" + key.replace("_", "-")

@@ -48,7 +48,7 @@ class EvaluateParams:
     """Predicted directions within this angle (degrees) of an object-frame axis put on it
     (``refinement.frame_axes``), every model but the ``_unshrunk`` ones; 0: none."""
     turn_check: bool = True
-    """A one-joint prediction's hinge moved onto the object frame's axis the clouds turn about
+    """Each predicted hinge put on the object frame's axis its part turns about in the clouds
     (``refinement.turn_axes``), every model but the ``_unshrunk`` ones."""
     hinge_fit: bool = True
     """Each predicted hinge line moved through the centre the clouds turn about in its frames

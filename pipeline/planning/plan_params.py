@@ -99,7 +99,7 @@ class PlanParams:
     snap_deg: Annotated[float, Field(ge=0.0, le=90.0)] = SNAP_DEG
     """Predicted directions this near an object-frame axis put on it, as ``evaluate.snap_deg``."""
     turn_check: bool = True
-    """A one-joint prediction's hinge checked against the clouds, as ``evaluate.turn_check``."""
+    """Each predicted hinge checked against the clouds, as ``evaluate.turn_check``."""
     hinge_fit: bool = True
     """Each predicted hinge line fitted to the clouds, as ``evaluate.hinge_fit``."""
     step_deg: Positive = 1.0

@@ -1,2 +1,2 @@
 """A model's OKSM refined after the network: directions snapped onto the object frame's axes,
-a one-joint hinge checked against the clouds, and hinge lines fitted to them."""
+hinges checked against the clouds, and hinge lines fitted to them."""

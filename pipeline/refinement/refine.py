@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 from pipeline.oksm import OKSM
 from pipeline.refinement.frame_axes import SNAP_DEG, snapped_to_frame
 from pipeline.refinement.hinge_position import fitted_hinge_position
+from pipeline.refinement.registration import follow
 from pipeline.refinement.turn_axes import checked_turn_axis
 
 Array = NDArray[np.float64]
@@ -22,7 +23,7 @@ class Refinement:
     snap_deg: float = SNAP_DEG
     """Directions within this angle (degrees) of an object-frame axis are put on it; 0: none."""
     turn_check: bool = True
-    """A one-joint hinge moved onto the frame axis the clouds turn about (``checked_turn_axis``)."""
+    """Hinges moved onto the frame axis their parts turn about in the clouds (``checked_turn_axis``)."""
     hinge_fit: bool = True
     """Each hinge line moved through the centre the clouds turn about (``fitted_hinge_position``)."""
 
@@ -34,6 +35,9 @@ class Refinement:
         """``oksm`` (camera frame) refined on ``points`` ((T, N, 3), camera frame) and
         ``frame`` ((3, 3), camera to object)."""
         refined = snapped_to_frame(oksm, frame, self.snap_deg)
+        if not (self.turn_check or self.hinge_fit) or len(points) < 2:
+            return refined
+        followed = follow(refined, points)  # the snap and the turn check keep the states it reads
         if self.turn_check:
-            refined = checked_turn_axis(refined, points, frame)
-        return fitted_hinge_position(refined, points) if self.hinge_fit else refined
+            refined = checked_turn_axis(refined, points, frame, followed=followed)
+        return fitted_hinge_position(refined, points, followed) if self.hinge_fit else refined

@@ -1,14 +1,21 @@
-"""A predicted hinge checked against the clouds: a part turning about an axis keeps its spread along it.
+"""Predicted hinges checked against the clouds: moved onto the object frame's axis the part turns about.
 
-Every point of a part turning about an axis keeps its coordinate along that axis, and the parts
-that stand still keep theirs, so the points' distribution along the true axis stays put from
-one frame to the next (sampling, noise and what comes into view aside), while along an axis
-across it, it drifts. ``turn_spread`` measures that drift (the 1-D Wasserstein distance between
-consecutive frames); ``checked_turn_axis`` moves the hinge of a one-joint prediction onto
-the object frame's axis that drifts least when the predicted one drifts ``ratio`` times more: a
-door's vertical hinge read as a flap's horizontal one. With several joints the frames would have
-to be shared out among them by the predicted states, and that made the check worse
-(reports/experiments.md), so such predictions pass unchanged.
+Two readings of the clouds, the first that speaks decides:
+- **Registrations.** Each revolute joint's part is followed through its own frames by ICP
+  (``registration.chained``). Where every registration turns about nearly one axis (within
+  ``AGREEMENT_DEG`` of their turn-weighted mean), the largest turns ``MIN_REGISTERED_TURN_DEG``
+  and that mean lies within ``REGISTERED_AXIS_DEG`` of an axis of the object frame, the hinge
+  is put on that axis (signed so that the predicted states turn the part as it turned), or
+  kept where it is already on it. A drawer read as a hinge turns its registrations by less;
+  a lid sliding along its base turns them about scattered axes.
+- **Spread.** Every point of a part turning about an axis keeps its coordinate along it, and
+  the parts that stand still keep theirs, so the points' distribution along the true axis
+  stays put from one frame to the next, while along an axis across it, it drifts
+  (``turn_spread``, the 1-D Wasserstein distance between consecutive frames). A one-joint
+  hinge whose registrations say nothing is moved onto the frame axis that drifts least when
+  the predicted one drifts ``ratio`` times more. With several joints the frames would have to
+  be shared out among them by the predicted states, and that made it worse
+  (reports/experiments.md), so they get the registrations' reading only.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from pipeline.oksm import OKSM, Joint, JointType
+from pipeline.refinement.registration import Followed, follow, turn
 
 Array = NDArray[np.float64]
 
@@ -31,6 +39,13 @@ MIN_MOVE_DEG = 10.0
 MOVED_M = 0.01
 #: Frame steps the swing's sense is read from (those the predicted states turn most).
 SWING_PAIRS = 3
+#: Largest angle (degrees) of the registrations' mean rotation axis from the frame axis it names.
+REGISTERED_AXIS_DEG = 10.0
+#: Largest angle (degrees) of any one registration's rotation axis from their mean.
+AGREEMENT_DEG = 15.0
+#: Least turn (degrees) of the largest registration: ICP turns a drawer read as a hinge by a
+#: median 12° (reports/experiments.md), the test sets' opened doors by 40° and more.
+MIN_REGISTERED_TURN_DEG = 25.0
 
 
 def turn_spread(points: Array, axis: Array) -> float:
@@ -57,20 +72,76 @@ def swing_sign(joint: Joint, axis: Array, points: Array) -> float:
     return 1.0 if total >= 0 else -1.0
 
 
-def checked_turn_axis(oksm: OKSM, points: Array, frame: Array, ratio: float = TURN_RATIO) -> OKSM:
-    """``oksm`` (camera frame) with its one revolute joint's direction moved onto the axis of
-    ``frame`` ((3, 3), camera to object: its rows the object's axes) along which ``points``
-    ((T, N, 3), camera frame) drift least, where along the predicted direction they drift more
-    than ``ratio`` times as much. Position and states are kept, the axis signed so that the
-    states turn the part the way the clouds show. Any other OKSM is returned as it is."""
-    if len(oksm.joints) != 1 or oksm.joints[0].type is not JointType.REVOLUTE or len(points) < 2:
-        return oksm
-    joint, points = oksm.joints[0], np.asarray(points, np.float64)
+def _line_angle_deg(a: Array, b: Array) -> float:
+    """Angle (degrees) between the lines along unit ``a`` and ``b``, whatever their senses."""
+    return float(np.degrees(np.arccos(min(abs(float(a @ b)), 1.0))))
+
+
+def registered_axis(followed: Followed, joint: Joint, frame: Array) -> Array | None:
+    """The axis of ``frame`` ((3, 3), camera to object: its rows the object's axes) that
+    ``joint``'s part, ``followed`` through its window, turns about, signed so that
+    ``joint``'s states turn it that way; None where the registrations do not agree on one
+    (``AGREEMENT_DEG``), turn too little (``MIN_REGISTERED_TURN_DEG``) or lie off every
+    frame axis (``REGISTERED_AXIS_DEG``)."""
+    turns = [turn(transform[:3, :3]) for transform in followed.transforms]
+    if not turns:
+        return None
+    angles = np.array([angle for angle, _ in turns])
+    largest = int(np.argmax(angles))
+    if angles[largest] < MIN_REGISTERED_TURN_DEG:
+        return None
+    axes = np.array([axis for _, axis in turns])
+    axes *= np.where(axes @ axes[largest] < 0, -1.0, 1.0)[:, None]
+    mean = angles @ axes
+    mean /= np.linalg.norm(mean)
+    if max(_line_angle_deg(axis, mean) for axis in axes[angles > 0]) > AGREEMENT_DEG:
+        return None
+    nearest = int(np.argmax(np.abs(frame @ mean)))
+    if _line_angle_deg(frame[nearest], mean) > REGISTERED_AXIS_DEG:
+        return None
+    states = np.asarray(followed.window(joint).states, np.float64)
+    states = states - states[0]
+    opening = 1.0 if states[int(np.argmax(np.abs(states)))] >= 0 else -1.0
+    axis: Array = frame[nearest] * (1.0 if frame[nearest] @ mean >= 0 else -1.0) * opening
+    return axis
+
+
+def _spread_checked(joint: Joint, points: Array, frame: Array, ratio: float) -> Joint:
+    """``joint`` moved onto the axis of ``frame`` along which ``points`` drift least, where
+    along its direction they drift more than ``ratio`` times as much (``turn_spread``)."""
     spreads = [turn_spread(points, axis) for axis in frame]
     best = frame[int(np.argmin(spreads))]
-    if np.degrees(np.arccos(min(abs(float(best @ joint.direction)), 1.0))) < MIN_MOVE_DEG:
-        return oksm
+    if _line_angle_deg(best, joint.direction) < MIN_MOVE_DEG:
+        return joint
     if turn_spread(points, joint.direction) <= ratio * min(spreads):
+        return joint
+    return replace(joint, direction=best * swing_sign(joint, best, points))
+
+
+def checked_turn_axis(
+    oksm: OKSM,
+    points: Array,
+    frame: Array,
+    ratio: float = TURN_RATIO,
+    followed: list[Followed | None] | None = None,
+) -> OKSM:
+    """``oksm`` (camera frame) with each revolute joint's direction put on the axis of
+    ``frame`` ((3, 3), camera to object) its part turns about in ``points`` ((T, N, 3), camera
+    frame) by the registrations of its window (``registered_axis``; ``followed``: ``follow``
+    of ``oksm``'s states, made here when None); a one-joint hinge they say nothing of, on the
+    axis the points drift least along where along the predicted direction they drift more
+    than ``ratio`` times as much. Positions and states are kept."""
+    points = np.asarray(points, np.float64)
+    if len(points) < 2 or not oksm.joints:
         return oksm
-    axis = best * swing_sign(joint, best, points)
-    return replace(oksm, joints=(replace(joint, direction=axis),))
+    joints = list(oksm.joints)
+    for k, found in enumerate(follow(oksm, points) if followed is None else followed):
+        joint = oksm.joints[k]
+        axis = None if found is None else registered_axis(found, joint, frame)
+        if axis is not None:
+            if _line_angle_deg(axis, joint.direction) >= MIN_MOVE_DEG:
+                joints[k] = replace(joint, direction=axis)
+        elif oksm.dof == 1 and joint.type is JointType.REVOLUTE:
+            joints[k] = _spread_checked(joint, points, frame, ratio)
+    unchanged = all(a is b for a, b in zip(joints, oksm.joints, strict=True))
+    return oksm if unchanged else replace(oksm, joints=tuple(joints))

@@ -7,12 +7,8 @@ import pytest
 
 from pipeline.geometry import point_line_distance, rotation_about_axis
 from pipeline.oksm import OKSM, Joint
-from pipeline.refinement.hinge_position import (
-    REGISTRATIONS,
-    fitted_hinge_position,
-    moving_part,
-    turning_centre,
-)
+from pipeline.refinement.hinge_position import REGISTRATIONS, fitted_hinge_position, turning_centre
+from pipeline.refinement.registration import moving_part
 from pipeline.scoring.comparison import position_error_cm
 from tests.refinement.turning import HINGE, door_clouds, one_hinge
 
