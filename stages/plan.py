@@ -74,6 +74,18 @@ def chosen_rows(
     return kept
 
 
+def partnet_sets(rows: list[dict[str, Any]], objects: dict[str, dict[str, str]]) -> dict[str, str]:
+    """Sample id -> ``partnet_test`` or ``partnet_unseen`` (the evaluate stage's sets) of the
+    PartNet rows, by their object's ``set`` in ``objects`` (``DatasetInfo.objects``)."""
+    return {
+        str(row["sample_id"]): "partnet_unseen"
+        if objects[str(row["object_id"])]["set"] == "unseen"
+        else "partnet_test"
+        for row in rows
+        if row["source"] == "partnet"
+    }
+
+
 def main() -> None:
     stage = open_stage("plan", __doc__, pins_torch=True)
     params = stage.typed(PlanParams)
@@ -113,7 +125,7 @@ def main() -> None:
     workers = params.workers
     log.info("%d objects, each run with %s, %d at a time", len(rows), ", ".join(PLANS), workers)
     trials = run_trials(rows, predicted, config, workers, read_executor(stage.args.params))
-    summary = summarise_sources(trials)
+    summary = summarise_sources(trials, partnet_sets(rows, info.objects))
     with staged_folder(params.pictures) as pictures:
         for trial in trials:
             if trial.result.frames:

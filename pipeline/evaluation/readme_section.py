@@ -100,6 +100,7 @@ def _planning_table(source: str, by_plan: dict[str, Any]) -> list[str]:
             + " | ".join(cells)
             + " |"
         )
+    lines += _by_set_line(by_plan.get("by_set", {}))
     versus = by_plan.get("paired", {}).get("adaptive_vs_straight")
     if versus:
         lines += [
@@ -109,6 +110,20 @@ def _planning_table(source: str, by_plan: dict[str, Any]) -> list[str]:
             f"(exact McNemar p {versus['p']:.2g}, n {versus['n']}).",
         ]
     return lines
+
+
+def _by_set_line(by_set: dict[str, Any]) -> list[str]:
+    """A Markdown line: per test set of ``by_set`` (``metrics/plan.json``), each plan's success
+    and the predicted ones' shares of the true OKSM's."""
+    parts = []
+    for name, by_plan in by_set.items():
+        cells = []
+        for plan, label in PLAN_ROWS:
+            ratio = by_plan.get("success_ratio" if plan == "predicted" else f"{plan}_ratio")
+            share = "" if plan == "true" or ratio is None else f" ({ratio:.2f} of true)"
+            cells.append(f"{label} {by_plan[plan]['success']:.2f}{share}")
+        parts.append(f"{name} ({by_plan['true']['objects']} objects): " + ", ".join(cells))
+    return ["", "By test set: " + "; ".join(parts) + "."] if parts else []
 
 
 def front_line(fronts: dict[str, Any], sets: list[str]) -> list[str]:

@@ -177,22 +177,35 @@ def _rate(values: list[bool]) -> float:
     return round(float(np.mean(values)), 4) if values else float("nan")
 
 
-def summarise_sources(trials: list[Trial]) -> dict[str, Any]:
+def summarise_sources(trials: list[Trial], sets: dict[str, str] | None = None) -> dict[str, Any]:
     """Per source with trials (procedural, partnet): ``summarise``, each plan's success as a
     share of the true OKSMs' (``success_ratio`` for the predicted one open loop,
-    ``<plan>_ratio`` for the closed loops), and the object-by-object tests of ``PAIRS``."""
+    ``<plan>_ratio`` for the closed loops), and the object-by-object tests of ``PAIRS``; with
+    ``sets`` (sample id to test set), a source whose trials fall in two sets or more also
+    has all of that per set, under ``by_set``."""
     summary: dict[str, Any] = {}
     for source in SOURCES:
         chosen = [t for t in trials if t.source == source]
         if chosen:
-            block = summarise(chosen)
-            true = block["true"]["success"]
-            for plan_name in PLANS[:-1]:
-                ratio = "success_ratio" if plan_name == "predicted" else f"{plan_name}_ratio"
-                block[ratio] = round(block[plan_name]["success"] / true, 4) if true else None
-            block["paired"] = _paired(chosen)
-            summary[source] = block
+            summary[source] = _summarised(chosen)
+            names = sorted({sets[t.sample_id] for t in chosen if t.sample_id in sets}) if sets else []
+            if len(names) > 1:
+                summary[source]["by_set"] = {
+                    name: _summarised([t for t in chosen if sets and sets.get(t.sample_id) == name])
+                    for name in names
+                }
     return summary
+
+
+def _summarised(trials: list[Trial]) -> dict[str, Any]:
+    """``summarise`` of ``trials``, the plans' success ratios to the true OKSMs' and ``_paired``."""
+    block = summarise(trials)
+    true = block["true"]["success"]
+    for plan_name in PLANS[:-1]:
+        ratio = "success_ratio" if plan_name == "predicted" else f"{plan_name}_ratio"
+        block[ratio] = round(block[plan_name]["success"] / true, 4) if true else None
+    block["paired"] = _paired(trials)
+    return block
 
 
 #: Plans compared object by object (exact McNemar tests): each against the true OKSM, and

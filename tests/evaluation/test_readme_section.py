@@ -70,3 +70,35 @@ def test_the_fronts_line_counts_the_fronts_off_per_set() -> None:
     assert "on partnet_unseen 2 of 3 (1 a quarter turn, 1 a half)." in section
     assert "partnet_test" not in section.split("front.json")[1]
     assert "front.json" not in results_section({}, None, ["partnet_test"], "p.png")
+
+
+def _plans(successes: dict[str, float], objects: int) -> dict[str, Any]:
+    """A ``metrics/plan.json`` block of each plan's ``successes``, ratios to the true plan's."""
+    block: dict[str, Any] = {
+        name: {"objects": objects, "success": value, "success_by_category": {"table": value}}
+        for name, value in successes.items()
+    }
+    for name in ("predicted", "adaptive", "straight"):
+        block["success_ratio" if name == "predicted" else f"{name}_ratio"] = (
+            successes[name] / successes["true"]
+        )
+    return block
+
+
+def test_the_planning_table_of_a_source_says_how_each_test_set_fared() -> None:
+    seen = _plans({"predicted": 0.25, "adaptive": 0.75, "straight": 0.5, "true": 1.0}, 4)
+    unseen = _plans({"predicted": 0.0, "adaptive": 0.5, "straight": 0.5, "true": 1.0}, 2)
+    partnet = {**_plans({"predicted": 1 / 6, "adaptive": 2 / 3, "straight": 0.5, "true": 1.0}, 6)}
+    partnet["by_set"] = {"partnet_test": seen, "partnet_unseen": unseen}
+    section = results_section({}, {"partnet": partnet}, ["partnet_test"], "p.png")
+    line = next(line for line in section.splitlines() if line.startswith("By test set: "))
+    assert (
+        "partnet_test (4 objects): predicted, open loop 0.25 (0.25 of true), "
+        "predicted, closed loop 0.75 (0.75 of true)" in line
+    )
+    assert "partnet_unseen (2 objects): predicted, open loop 0.00 (0.00 of true)" in line
+    assert line.endswith("true, open loop 1.00.")
+    no_sets = results_section(
+        {}, {"partnet": {k: v for k, v in partnet.items() if k != "by_set"}}, [], "p.png"
+    )
+    assert "By test set" not in no_sets

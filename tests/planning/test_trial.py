@@ -78,6 +78,14 @@ def test_workers_change_nothing_but_the_time(tmp_path: Path) -> None:
     assert {"adaptive_ratio", "straight_ratio"} <= set(by_source["procedural"])
     paired = by_source["procedural"]["paired"]["predicted_vs_true"]
     assert paired["n"] == 2 and paired["only_first"] == paired["only_second"] == 0  # the same plans
+    sets = {"microwave-0": "first", "microwave-1": "second", "partnet-7310-0": "partnet_test"}
+    by_set = summarise_sources(together, sets)
+    assert (
+        by_set["procedural"]["by_set"]["first"]
+        == summarise_sources([t for t in together if t.sample_id == "microwave-0"])["procedural"]
+    )
+    assert by_set["procedural"]["by_set"]["second"]["true"]["objects"] == 1
+    assert "by_set" not in by_set["partnet"]  # one set: the source's block says it all
     low, high = by_source["procedural"]["true"]["success_ci95"]
     assert low < 1.0 == high
     assert [j.target > 0 for t in together if t.source == "partnet" for j in t.result.joints]
