@@ -72,7 +72,8 @@ class SampleComparison:
     dof_predicted: int
     """Number of predicted joints."""
     order_correct: bool
-    """Same number of joints, and the best pairing by geometry keeps the predicted order."""
+    """Same number of joints, and the best pairing by geometry (ties by the states) keeps the
+    predicted order."""
     joints: tuple[JointComparison, ...]
     """One entry per paired joint."""
 
@@ -82,13 +83,23 @@ class SampleComparison:
         return self.dof_true == self.dof_predicted
 
 
+#: Weight of the states' mean absolute difference (radians or metres, as stored) in the
+#: pairing cost: small enough to decide only between joints the geometry cannot tell apart
+#: (two doors on one hinge line, side-by-side drawers), whose order is then their timing.
+STATE_TIE_BREAK = 1e-4
+
+
 def _pair_cost(predicted: OKSM, true: OKSM) -> np.ndarray:
-    """Geometric dissimilarity of every (predicted, true) pair: radians plus metres."""
+    """Dissimilarity of every (predicted, true) pair: radians plus metres plus 1 for another
+    type, ties broken by the states (``STATE_TIE_BREAK``)."""
     cost = np.zeros((predicted.dof, true.dof))
     for i, p in enumerate(predicted.joints):
         for j, t in enumerate(true.joints):
             cost[i, j] = np.radians(direction_error_deg(p, t)) + position_error_cm(p, t) / 100.0
             cost[i, j] += 0.0 if p.type == t.type else 1.0
+            if p.frames == t.frames:
+                sign = 1.0 if float(p.direction @ t.direction) >= 0 else -1.0
+                cost[i, j] += STATE_TIE_BREAK * float(np.mean(np.abs(sign * p.states - t.states)))
     return cost
 
 

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import json
 import subprocess
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -65,6 +66,30 @@ def test_order_accuracy_uses_assignment() -> None:
     # Slot pairing compares a prismatic with a revolute: type wrong, state error undefined.
     assert [j.type_correct for j in wrong.joints] == [False, False]
     assert wrong.joints[0].state_error is None
+
+
+def test_joints_the_geometry_cannot_tell_apart_are_paired_by_their_timing() -> None:
+    """Two stacked doors on one hinge line, the lower opened first: a prediction of both on
+    that line (a little off it, the first more) is in order when its first joint moves first."""
+    lower = make_joint(
+        position=np.array([0.2, -0.1, 0.4]), states=np.r_[np.linspace(0, 1.2, 6), np.full(6, 1.2)]
+    )
+    upper = make_joint(position=np.array([0.2, -0.1, 1.4]), states=np.r_[np.zeros(6), np.linspace(0, 1.2, 6)])
+    true = OKSM("fridge-2", "fridge", "procedural", 12, (lower, upper))
+    first = make_joint(position=np.array([0.23, -0.1, 0.5]), states=lower.states)
+    second = make_joint(position=np.array([0.21, -0.1, 1.2]), states=upper.states)
+    in_order = OKSM("fridge-2", "fridge", "prediction", 12, (first, second))
+    assert compare(in_order, true).order_correct  # each row of the geometric costs is one value
+    swapped = OKSM("fridge-2", "fridge", "prediction", 12, (second, first))
+    assert not compare(swapped, true).order_correct
+    timed_wrong = OKSM(
+        "fridge-2",
+        "fridge",
+        "prediction",
+        12,
+        (replace(first, states=upper.states), replace(second, states=lower.states)),
+    )
+    assert not compare(timed_wrong, true).order_correct  # the right lines, opened in the other order
 
 
 def test_mean_ci_matches_t_interval() -> None:
