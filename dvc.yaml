@@ -266,6 +266,7 @@ stages:
       - pipeline/shards
       - pipeline/sim
       - pipeline/training
+      - pipeline/workers
       - ${train.output}/pokenet
       - ${train.output}/gru
       - ${train.output}/screwnet

@@ -235,6 +235,7 @@ evaluate:
                                #   through its frames; a one-joint one those do not tell, by the points' spread
   hinge_fit: true              # each predicted hinge line moved through the centre its part's moved points turn about
                                #   in its frames (ICP of where the part was onto where it has gone, from the predicted turn)
+  workers: 2                   # processes refining the predictions side by side (the metrics do not depend on it)
   featured: pokenet            # the model drawn in the sample pictures
   metrics: metrics/evaluate    # <model>.json, what dvc metrics diff compares
   table: reports/results.md

@@ -42,6 +42,7 @@ from pipeline.scoring import paired_errors, summarize, summarize_pairs, write_me
 from pipeline.scoring.paired import PairedErrors
 from pipeline.shards.info import DatasetInfo
 from pipeline.stage import open_stage
+from pipeline.workers.processes import process_pool
 
 log = logging.getLogger("evaluate")
 #: What the front scores read of a row: ``FRONT_COLUMNS`` and the object's id, for its folder.
@@ -71,24 +72,31 @@ def main() -> None:
     sets = default_test_sets(params.sim, params.real, params.held_out)
     metrics: dict[str, dict[str, object]] = {}
     results: dict[str, dict[str, list[Evaluated]]] = {s.name: {} for s in sets}
-    for name, predictor, points, pulled in _predictors(params.models, params.points, params.unshrunk):
-        metrics[name] = {}
-        refinement = params.refinement() if pulled else None
-        for test_set in sets:
-            evaluated = evaluate(
-                predictor, test_set, points, draws=params.draws, mirror=params.mirror, refinement=refinement
-            )
-            results[test_set.name][name] = evaluated
-            metrics[name][test_set.name] = summarize(e.comparison for e in evaluated)
-            overall = metrics[name][test_set.name]["overall"]  # type: ignore[index]
-            log.info(
-                "%s on %s: %d samples, axis-1 direction %s deg, position %s cm",
-                name,
-                test_set.name,
-                len(evaluated),
-                overall["direction_deg"]["axis_1"]["mean"],
-                overall["position_cm"]["axis_1"]["mean"],
-            )
+    with process_pool(params.workers) as mapper:
+        for name, predictor, points, pulled in _predictors(params.models, params.points, params.unshrunk):
+            metrics[name] = {}
+            refinement = params.refinement() if pulled else None
+            for test_set in sets:
+                evaluated = evaluate(
+                    predictor,
+                    test_set,
+                    points,
+                    draws=params.draws,
+                    mirror=params.mirror,
+                    refinement=refinement,
+                    mapper=mapper,
+                )
+                results[test_set.name][name] = evaluated
+                metrics[name][test_set.name] = summarize(e.comparison for e in evaluated)
+                overall = metrics[name][test_set.name]["overall"]  # type: ignore[index]
+                log.info(
+                    "%s on %s: %d samples, axis-1 direction %s deg, position %s cm",
+                    name,
+                    test_set.name,
+                    len(evaluated),
+                    overall["direction_deg"]["axis_1"]["mean"],
+                    overall["position_cm"]["axis_1"]["mean"],
+                )
     featured = params.featured
     # Per set, the featured model's errors against each other model's, sample by sample.
     pairs = {

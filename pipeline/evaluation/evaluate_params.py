@@ -53,6 +53,8 @@ class EvaluateParams:
     hinge_fit: bool = True
     """Each predicted hinge line moved through the centre the clouds turn about in its frames
     (``refinement.hinge_position``), every model but the ``_unshrunk`` ones."""
+    workers: Annotated[int, Field(gt=0)] = 2
+    """Processes refining the predictions side by side (the metrics do not depend on it)."""
 
     def refinement(self) -> Refinement:
         """What is done to every model's predictions after the network."""

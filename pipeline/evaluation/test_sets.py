@@ -16,12 +16,13 @@ from pipeline.evaluation.frame_axes import frame_axes_oksm
 from pipeline.networks.predict import predict
 from pipeline.networks.targets import BATCH_COLUMNS, object_frame
 from pipeline.oksm import OKSM, oksm_from_dict
-from pipeline.refinement.refine import Refinement
+from pipeline.refinement.refine import Refinement, refined_item
 from pipeline.scoring.comparison import SampleComparison, compare
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
 from pipeline.training.loop import load_checkpoint
 from pipeline.training.model_card import DEFAULT_POINTS, trained_points
+from pipeline.workers.processes import Mapper, serial
 
 #: Columns evaluation reads: the model inputs, the ids and categories of the reports,
 #: ``point_link`` for the analytic reference and the camera for the pictures.
@@ -98,13 +99,15 @@ def evaluate(
     seed: int = 0,
     mirror: bool = False,
     refinement: Refinement | None = None,
+    mapper: Mapper = serial,
 ) -> list[Evaluated]:
     """Predict every sample of ``test_set`` with a model, or with a reference (``"analytic"``:
     the fit on the true segmentation; ``"frame_axes"``: the true axes turned onto the object
     frame's), and compare each prediction with the truth (slot pairing); a model
     sees ``draws`` point subsets of each sample (each also mirrored with ``mirror``), its
     predictions combined (``predict``), drawn from a generator seeded with ``seed``; a model's
-    predictions are then refined by ``refinement`` when one is given (``refined``)."""
+    predictions are then refined by ``refinement`` when one is given, a batch at a time
+    through ``mapper`` (``workers.processes.process_pool``'s; by default in this process)."""
     results: list[Evaluated] = []
     generator = torch.Generator().manual_seed(seed)
     for group in _groups(test_set):
@@ -128,7 +131,8 @@ def evaluate(
                     mirror,
                 )
                 if refinement is not None:
-                    predicted = [refined(p, rows, k, refinement) for k, p in enumerate(predicted)]
+                    jobs = [(refinement, p, *_clouds_and_frame(rows, k)) for k, p in enumerate(predicted)]
+                    predicted = mapper(refined_item, jobs)
             for k, (p, t) in enumerate(zip(predicted, truths, strict=True)):
                 results.append(
                     Evaluated(
@@ -144,14 +148,13 @@ def evaluate(
     return results
 
 
-def refined(oksm: OKSM, rows: dict[str, Any], index: int, refinement: Refinement) -> OKSM:
-    """``refinement`` applied to row ``index``'s prediction, on its clouds and object frame."""
+def _clouds_and_frame(rows: dict[str, Any], index: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row ``index``'s clouds (T, N, 3) and object frame (3, 3): what its refinement reads."""
     points = np.asarray(rows["points"][index], np.float64)
     pose = rows["camera_pose"][index]
     world_from_camera = None if pose is None else np.asarray(pose, np.float64).reshape(4, 4)
     yaw = rows["front_yaw"][index]
-    frame = object_frame(world_from_camera, points, None if yaw is None else float(yaw))
-    return refinement.apply(oksm, points, frame)
+    return points, object_frame(world_from_camera, points, None if yaw is None else float(yaw))
 
 
 def _reference(name: str, rows: dict[str, Any], truths: list[OKSM]) -> list[OKSM]:

@@ -41,3 +41,10 @@ class Refinement:
         if self.turn_check:
             refined = checked_turn_axis(refined, points, frame, followed=followed)
         return fitted_hinge_position(refined, points, followed) if self.hinge_fit else refined
+
+
+def refined_item(item: tuple[Refinement, OKSM, Array, Array]) -> OKSM:
+    """``refinement.apply(oksm, points, frame)`` of one ``(refinement, oksm, points, frame)``:
+    what a worker process is handed."""
+    refinement, oksm, points, frame = item
+    return refinement.apply(oksm, points, frame)

@@ -6,6 +6,7 @@ training or rendering on unseen and then waiting for work forever.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import threading
@@ -60,3 +61,29 @@ def process_map(
         initargs=(os.getpid(), initializer, initargs),
     ) as pool:
         yield from pool.map(function, items, chunksize=1)
+
+
+#: A mapper: ``function`` of each item, results in item order.
+Mapper = Callable[[Callable[[Any], Any], Sequence[Any]], list[Any]]
+
+
+def serial(function: Callable[[Any], Any], items: Sequence[Any]) -> list[Any]:
+    """The mapper of one worker: ``function`` of each item, here."""
+    return list(map(function, items))
+
+
+@contextlib.contextmanager
+def process_pool(workers: int) -> Iterator[Mapper]:
+    """A mapper over ``workers`` spawned processes (stopping when this process dies), started
+    once and kept for the block, for a stage that maps many small batches; with one worker,
+    in this process."""
+    if workers <= 1:
+        yield serial
+        return
+    context = multiprocessing.get_context("spawn")  # as process_map
+    with ProcessPoolExecutor(
+        workers, mp_context=context, initializer=_start_worker, initargs=(os.getpid(), None, ())
+    ) as pool:
+        yield lambda function, items: list(
+            pool.map(function, items, chunksize=max(1, len(items) // (4 * workers)))
+        )

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from pipeline.workers import fan_out
+from pipeline.workers.processes import process_pool
 
 REPOSITORY = Path(__file__).resolve().parents[2]
 
@@ -38,6 +39,20 @@ def test_results_come_in_item_order_whatever_the_worker_count() -> None:
     items = list(range(7))
     assert list(fan_out(_square, items, 3)) == [value * value for value in items]
     assert list(fan_out(_square, items, 1)) == [value * value for value in items]
+
+
+def _worker_pid(_: int) -> int:
+    return os.getpid()
+
+
+def test_a_kept_pool_maps_batch_after_batch_in_order_on_the_same_workers() -> None:
+    with process_pool(2) as mapper:
+        assert mapper(_square, list(range(9))) == [value * value for value in range(9)]
+        first = set(mapper(_worker_pid, list(range(8))))
+        second = set(mapper(_worker_pid, list(range(8))))
+    assert os.getpid() not in first and len(first | second) <= 2  # started once, kept
+    with process_pool(1) as mapper:
+        assert mapper(_worker_pid, [0, 1]) == [os.getpid()] * 2  # one worker: here
 
 
 def test_workers_stop_when_the_stage_that_started_them_is_killed(tmp_path: Path) -> None:
