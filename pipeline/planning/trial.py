@@ -183,16 +183,16 @@ def summarise_sources(trials: list[Trial], sets: dict[str, str] | None = None) -
     ``<plan>_ratio`` for the closed loops), and the object-by-object tests of ``PAIRS``; with
     ``sets`` (sample id to test set), a source whose trials fall in two sets or more also
     has all of that per set, under ``by_set``."""
+    sets = sets or {}
     summary: dict[str, Any] = {}
     for source in SOURCES:
         chosen = [t for t in trials if t.source == source]
         if chosen:
             summary[source] = _summarised(chosen)
-            names = sorted({sets[t.sample_id] for t in chosen if t.sample_id in sets}) if sets else []
+            names = sorted({sets[t.sample_id] for t in chosen if t.sample_id in sets})
             if len(names) > 1:
                 summary[source]["by_set"] = {
-                    name: _summarised([t for t in chosen if sets and sets.get(t.sample_id) == name])
-                    for name in names
+                    name: _summarised([t for t in chosen if sets.get(t.sample_id) == name]) for name in names
                 }
     return summary
 

@@ -12,6 +12,7 @@ in all at once); the hinge line is moved through it, unless that is more than
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import replace
 
 import numpy as np
@@ -65,17 +66,22 @@ def _from_predicted(joint: Joint, points: Array, part: Part) -> list[Array]:
 REGISTRATIONS = (chained, _from_predicted)
 
 
+def _registrations(joint: Joint, points: Array, followed: Followed) -> Iterator[list[Array]]:
+    """The transforms of each of ``REGISTRATIONS`` in turn, made only when asked for (the
+    chained ones are ``followed``'s, made once by ``follow``)."""
+    yield followed.transforms
+    yield _from_predicted(joint, points, followed.part)
+
+
 def _fitted_position(joint: Joint, points: Array, followed: Followed) -> Array | None:
     """The point of ``joint``'s line moved through the centre the first of ``REGISTRATIONS``
-    to give one within ``MAX_SHIFT_SHARE`` of the extent finds on ``points`` (its window;
-    the chained registrations are ``followed``'s); None where none does."""
-    part = followed.part
-    for registrations in REGISTRATIONS:
-        transforms = followed.transforms if registrations is chained else registrations(joint, points, part)
+    to give one within ``MAX_SHIFT_SHARE`` of the extent finds on ``points`` (its window);
+    None where none does."""
+    for transforms in _registrations(joint, points, followed):
         centre = turning_centre(transforms, joint.direction)
         if centre is not None:
             position = nearest_point_on_line(joint.position, centre, joint.direction)
-            if np.linalg.norm(position - joint.position) <= MAX_SHIFT_SHARE * part.extent:
+            if np.linalg.norm(position - joint.position) <= MAX_SHIFT_SHARE * followed.part.extent:
                 return position
     return None
 

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from pipeline.geometry import axis_angle_deg
 from pipeline.oksm import OKSM, Joint, JointType
 from pipeline.refinement.registration import Followed, follow, turn
 
@@ -72,11 +73,6 @@ def swing_sign(joint: Joint, axis: Array, points: Array) -> float:
     return 1.0 if total >= 0 else -1.0
 
 
-def _line_angle_deg(a: Array, b: Array) -> float:
-    """Angle (degrees) between the lines along unit ``a`` and ``b``, whatever their senses."""
-    return float(np.degrees(np.arccos(min(abs(float(a @ b)), 1.0))))
-
-
 def registered_axis(followed: Followed, joint: Joint, frame: Array) -> Array | None:
     """The axis of ``frame`` ((3, 3), camera to object: its rows the object's axes) that
     ``joint``'s part, ``followed`` through its window, turns about, signed so that
@@ -94,10 +90,10 @@ def registered_axis(followed: Followed, joint: Joint, frame: Array) -> Array | N
     axes *= np.where(axes @ axes[largest] < 0, -1.0, 1.0)[:, None]
     mean = angles @ axes
     mean /= np.linalg.norm(mean)
-    if max(_line_angle_deg(axis, mean) for axis in axes[angles > 0]) > AGREEMENT_DEG:
+    if float(axis_angle_deg(axes[angles > 0], mean).max()) > AGREEMENT_DEG:
         return None
     nearest = int(np.argmax(np.abs(frame @ mean)))
-    if _line_angle_deg(frame[nearest], mean) > REGISTERED_AXIS_DEG:
+    if axis_angle_deg(frame[nearest], mean) > REGISTERED_AXIS_DEG:
         return None
     states = np.asarray(followed.window(joint).states, np.float64)
     states = states - states[0]
@@ -111,7 +107,7 @@ def _spread_checked(joint: Joint, points: Array, frame: Array, ratio: float) -> 
     along its direction they drift more than ``ratio`` times as much (``turn_spread``)."""
     spreads = [turn_spread(points, axis) for axis in frame]
     best = frame[int(np.argmin(spreads))]
-    if _line_angle_deg(best, joint.direction) < MIN_MOVE_DEG:
+    if axis_angle_deg(best, joint.direction) < MIN_MOVE_DEG:
         return joint
     if turn_spread(points, joint.direction) <= ratio * min(spreads):
         return joint
@@ -139,7 +135,7 @@ def checked_turn_axis(
         joint = oksm.joints[k]
         axis = None if found is None else registered_axis(found, joint, frame)
         if axis is not None:
-            if _line_angle_deg(axis, joint.direction) >= MIN_MOVE_DEG:
+            if axis_angle_deg(axis, joint.direction) >= MIN_MOVE_DEG:
                 joints[k] = replace(joint, direction=axis)
         elif oksm.dof == 1 and joint.type is JointType.REVOLUTE:
             joints[k] = _spread_checked(joint, points, frame, ratio)

@@ -52,15 +52,22 @@ def process_map(
             initializer(*initargs)
         yield from map(function, items)
         return
+    with _spawned(min(workers, len(items)), initializer, initargs) as pool:
+        yield from pool.map(function, items, chunksize=1)
+
+
+def _spawned(
+    workers: int, initializer: Callable[..., None] | None, initargs: tuple[Any, ...]
+) -> ProcessPoolExecutor:
+    """A pool of ``workers`` spawned processes, each watching this one and started with
+    ``initializer(*initargs)``."""
     # spawn, not fork: a Vulkan context does not survive a fork.
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        min(workers, len(items)),
-        mp_context=context,
+    return ProcessPoolExecutor(
+        workers,
+        mp_context=multiprocessing.get_context("spawn"),
         initializer=_start_worker,
         initargs=(os.getpid(), initializer, initargs),
-    ) as pool:
-        yield from pool.map(function, items, chunksize=1)
+    )
 
 
 #: A mapper: ``function`` of each item, results in item order.
@@ -80,10 +87,7 @@ def process_pool(workers: int) -> Iterator[Mapper]:
     if workers <= 1:
         yield serial
         return
-    context = multiprocessing.get_context("spawn")  # as process_map
-    with ProcessPoolExecutor(
-        workers, mp_context=context, initializer=_start_worker, initargs=(os.getpid(), None, ())
-    ) as pool:
+    with _spawned(workers, None, ()) as pool:
         yield lambda function, items: list(
             pool.map(function, items, chunksize=max(1, len(items) // (4 * workers)))
         )
