@@ -155,6 +155,8 @@ train:
     pokenet: [first]           #   first: offset from the nearest point of frame 0; before: from that of the frame before
     gru: [first]               # the ablation keeps Pokenet's inputs
     screwnet: [first]          # with both cues ScrewNet* takes drawers' slides for vertical axes
+  dense_cues: true             # every model: the cues measured against every point of a frame (the shards' 1024), not
+                               #   the few it sees, whose spacing hides a drawer's slide (architectures.with_motion)
   direction_shrink: 0.3        # Pokenet and the GRU: direction components under about this share of the length
                                #   pulled smoothly to zero (architectures.shrink_small_components), so that axes along the
                                #   object frame come out exact; 0 turns it off (evaluate.unshrunk scores without it)

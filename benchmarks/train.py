@@ -34,6 +34,7 @@ from pipeline.kernels import pin_cpu_kernels
 from pipeline.networks.architectures import build_model, with_motion
 from pipeline.networks.augment import augment
 from pipeline.networks.losses import LossWeights, loss_terms, total_loss
+from pipeline.networks.nearest import nearest_points
 from pipeline.networks.predict import predict
 from pipeline.networks.targets import BATCH_COLUMNS, Batch, make_batch, object_frame, take_points
 from pipeline.params import load_params, read_block
@@ -73,7 +74,7 @@ def training_rate(model: torch.nn.Module, made: list[Batch]) -> float:
     for step, batch in enumerate(made):
         if step == 1:
             samples, start = 0, time.perf_counter()
-        loss = total_loss(loss_terms(model(batch.points), batch), LossWeights())
+        loss = total_loss(loss_terms(model(batch.points, batch.anchors), batch), LossWeights())
         optimiser.zero_grad()
         loss.backward()  # type: ignore[no-untyped-call]
         optimiser.step()
@@ -112,7 +113,9 @@ def main() -> None:
     torch.manual_seed(0)
     params = read_block(args.params, "train", TrainParams)
     config = params.train_config("pokenet")  # batch, points and augmentation are the same for all
-    train = batches(args.data, "train", config.batch_size, True, 0, config.cache_mb)
+    cues = params.cues("pokenet")
+    anchored = cues if params.dense_cues else ()  # the nearest points of the whole frames, found as decoded
+    train = batches(args.data, "train", config.batch_size, True, 0, config.cache_mb, cues=anchored)
     decoding, _ = loader_rate(train, config, len(train))  # the first epoch decodes (and fills the cache)
     loading, made = loader_rate(train, config, args.batches)
     frames = made[0].points.shape[1]
@@ -138,21 +141,25 @@ def main() -> None:
     encoder = params.encoder
     for kind in ("pokenet", "gru", "screwnet"):
         model = new_model(params, kind, frames)
+        if params.cues(kind) != cues:
+            raise SystemExit(f"{kind} reads other motion cues than Pokenet: this benchmark times one set")
         training = training_rate(model, made)
         model.eval()
-        one = made[0].points[:1]
+        one, one_anchors = made[0].points[:1], None if made[0].anchors is None else made[0].anchors[:1]
         with torch.no_grad():
             for _ in range(5):
-                model(one)
+                model(one, one_anchors)
             start = time.perf_counter()
             runs = 50
             for _ in range(runs):
-                model(one)
+                model(one, one_anchors)
         ms = (time.perf_counter() - start) / runs * 1000
         with torch.no_grad():
             start = time.perf_counter()
             for _ in range(runs):
-                model(take_points(make_batch(row), config.points, torch.Generator()).points)
+                whole = make_batch(row)
+                seen = take_points(whole, config.points, torch.Generator()).points
+                model(seen, nearest_points(seen, whole.points, anchored) if anchored else None)
         full_ms = (time.perf_counter() - start) / runs * 1000
         start = time.perf_counter()
         names = (["a"], ["?"], ["prediction"])  # object, category, source: not read by the model
@@ -168,10 +175,9 @@ def main() -> None:
         print(f"{rates} {ms:13.1f} {full_ms:8.1f} {scored_ms:9.1f}")
     print(f"loader/model: worst {worst_ratio:.1f} (goal >= {LOADER_GOAL})")
     print(f"inference at batch 1 with its input: worst {worst_ms:.1f} ms (goal <= {INFERENCE_GOAL_MS})")
-    cues = params.cues("pokenet")
     per_point = build_model("pokenet", frames, cues, encoder=encoder).get_submodule("encoder.mlp")
     with torch.no_grad():  # Pokenet's per-point features of the first batch, before pooling
-        features = per_point(with_motion(made[0].points, cues).flatten(0, 1))
+        features = per_point(with_motion(made[0].points, cues, anchors=made[0].anchors).flatten(0, 1))
     clouds, points, channels = features.shape
     with_max, with_amax = pooling_ms(features, True), pooling_ms(features, False)
     print(
@@ -180,9 +186,13 @@ def main() -> None:
     )
     if encoder != WIDER_ENCODER:
         torch.manual_seed(0)
-        wider = training_rate(build_model("pokenet", frames, cues, encoder=WIDER_ENCODER), made)
+        wider = training_rate(
+            build_model("pokenet", frames, cues, encoder=WIDER_ENCODER, dense_cues=params.dense_cues), made
+        )
         torch.manual_seed(0)
-        narrow = training_rate(build_model("pokenet", frames, cues, encoder=encoder), made)
+        narrow = training_rate(
+            build_model("pokenet", frames, cues, encoder=encoder, dense_cues=params.dense_cues), made
+        )
         print(
             f"Pokenet's per-point MLP {list(WIDER_ENCODER)} against {list(encoder)} (train.encoder): "
             f"{wider:.0f} against {narrow:.0f} samples/s ({narrow / wider:.2f}x)"

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
+from pipeline.networks.nearest import MOTION_CUES, nearest_points
 from pipeline.networks.targets import SLOTS
 
 
@@ -42,9 +43,6 @@ class Prediction:
     components, so through ``directions`` alone the loss would barely train them."""
 
 
-#: Motion cues a point may carry (``with_motion``): its offset from the nearest point of frame 0
-#: (how far its part has come) and from the nearest point of the frame before (what moves now).
-MOTION_CUES = ("first", "before")
 #: The cues a model reads unless told otherwise (``train.motion_cues`` names them per model).
 DEFAULT_CUES = ("first",)
 
@@ -115,42 +113,35 @@ class PointNetEncoder(nn.Module):
         return self.norm(self.mlp(points).max(dim=1).values)
 
 
-def _offset_from(points: torch.Tensor, reference: torch.Tensor) -> torch.Tensor:
-    """(B, N, 3): each point's offset from the nearest point of its sample's ``reference`` cloud."""
-    nearest = torch.cdist(points, reference).argmin(dim=-1)
-    return points - torch.gather(reference, 1, nearest.unsqueeze(-1).expand_as(points))
-
-
-def with_motion(points: torch.Tensor, cues: tuple[str, ...] = DEFAULT_CUES) -> torch.Tensor:
+def with_motion(
+    points: torch.Tensor,
+    cues: tuple[str, ...] = DEFAULT_CUES,
+    reference: torch.Tensor | None = None,
+    anchors: torch.Tensor | None = None,
+) -> torch.Tensor:
     """(B, T, N, 3 + 3 * len(cues)): each point, then per cue its offset from the nearest point
-    of frame 0 (``first``) or of the frame before (``before``; frame 0 for itself).
+    of frame 0 (``first``) or of the frame before (``before``; frame 0 for itself): from
+    ``anchors`` (B, T, N, C, 3), those nearest points found beforehand (``nearest``), else
+    searched among ``reference``'s frames (B, T, M, 3; None: among ``points``).
 
     Near zero on whatever has not moved, the offsets from frame 0 show how far each part has
     come, and those from the frame before which part is moving now: the joints open one after
     another, so the second set tells them apart in time (the manipulation order), which a
-    max-pooled global feature would otherwise have to infer from shape alone.
-
-    Searched one frame at a time: the same distances as one search over all frames, but each
-    (B, N, N) matrix is small enough for the allocator to reuse, which halves the time on the
-    CPU (about 40 against 70-85 ms for 16 x 12 clouds of 256 points, side by side); frames 0
-    and 1, whose two references are the same cloud, are searched once."""
+    max-pooled global feature would otherwise have to infer from shape alone."""
     _channels(cues)
-    per_frame = []
-    for t in range(points.shape[1]):
-        since: dict[int, torch.Tensor] = {}  # offsets by reference frame
-        channels = [points[:, t]]
-        for cue in cues:
-            reference = 0 if cue == "first" else max(t - 1, 0)
-            if reference not in since:
-                since[reference] = _offset_from(points[:, t], points[:, reference])
-            channels.append(since[reference])
-        per_frame.append(torch.cat(channels, dim=-1))
-    return torch.stack(per_frame, dim=1)
+    if anchors is None:
+        anchors = nearest_points(points, points if reference is None else reference, cues)
+    if anchors.shape[3] != len(cues):
+        raise ValueError(f"anchors for {anchors.shape[3]} cues, not the {len(cues)} of {list(cues)}")
+    offsets = points.unsqueeze(3) - anchors  # (B, T, N, C, 3)
+    return torch.cat([points, offsets.flatten(3)], dim=-1)
 
 
-def _frames(encoder: PointNetEncoder, points: torch.Tensor, cues: tuple[str, ...]) -> torch.Tensor:
+def _frames(
+    encoder: PointNetEncoder, points: torch.Tensor, cues: tuple[str, ...], anchors: torch.Tensor | None
+) -> torch.Tensor:
     B, T, N, _ = points.shape
-    channels = with_motion(points, cues)
+    channels = with_motion(points, cues, anchors=anchors)
     return encoder(channels.reshape(B * T, N, channels.shape[-1])).reshape(B, T, -1)
 
 
@@ -177,9 +168,11 @@ class Pokenet(nn.Module):
         cues: tuple[str, ...] = DEFAULT_CUES,
         direction_shrink: float = DIRECTION_SHRINK,
         encoder: tuple[int, ...] = ENCODER_WIDTHS,
+        dense_cues: bool = False,
     ) -> None:
         super().__init__()
         self.frames, self.slots, self.temporal, self.cues = frames, slots, temporal, tuple(cues)
+        self.dense_cues = bool(dense_cues)
         self.dropout = float(dropout)
         if not direction_shrink >= 0.0:
             raise ValueError(f"direction_shrink must be >= 0, not {direction_shrink}")
@@ -206,9 +199,12 @@ class Pokenet(nn.Module):
         self.state = nn.Linear(256, slots * frames)
         self.onset = nn.Linear(256, slots)
 
-    def forward(self, points: torch.Tensor) -> Prediction:
+    def forward(self, points: torch.Tensor, anchors: torch.Tensor | None = None) -> Prediction:
+        """``points`` (B, T, N, 3) normalised; ``anchors`` (B, T, N, C, 3) the nearest points of
+        the whole reference frames (``Batch.anchors``), which the motion cues are measured
+        against when the model has ``dense_cues`` (else the nearest among ``points``)."""
         B = points.shape[0]
-        features = _frames(self.encoder, points, self.cues)
+        features = _frames(self.encoder, points, self.cues, anchors if self.dense_cues else None)
         # Each token carries its frame and how it differs from frame 0: the motion, made explicit.
         motion = torch.cat([features, features - features[:, :1]], dim=-1)
         tokens = self.project(motion) + self.time.weight[None]
@@ -244,9 +240,11 @@ class ScrewNetK(nn.Module):
         slots: int = SLOTS,
         cues: tuple[str, ...] = DEFAULT_CUES,
         encoder: tuple[int, ...] = ENCODER_WIDTHS,
+        dense_cues: bool = False,
     ) -> None:
         super().__init__()
         self.frames, self.slots, self.cues = frames, slots, tuple(cues)
+        self.dense_cues = bool(dense_cues)
         self.encoder = PointNetEncoder(encoder, _channels(self.cues))
         self.lstm = nn.LSTM(self.encoder.widths[-1], width, layers, batch_first=True)
         self.trunk = nn.Sequential(nn.Linear(width, 256), nn.ReLU())
@@ -255,10 +253,12 @@ class ScrewNetK(nn.Module):
         self.line = nn.Linear(256, slots * 6)
         self.configuration = nn.Linear(256, slots * frames * 2)
 
-    def forward(self, points: torch.Tensor) -> Prediction:
+    def forward(self, points: torch.Tensor, anchors: torch.Tensor | None = None) -> Prediction:
+        """As ``Pokenet.forward``."""
         B = points.shape[0]
         K, T = self.slots, self.frames
-        outputs, _ = self.lstm(_frames(self.encoder, points, self.cues))
+        anchors = anchors if self.dense_cues else None
+        outputs, _ = self.lstm(_frames(self.encoder, points, self.cues, anchors))
         h = self.trunk(outputs[:, -1])
         line = self.line(h).reshape(B, K, 6)
         direction, moment = line[..., :3], line[..., 3:]
@@ -288,17 +288,25 @@ def build_model(
     direction_shrink: float = DIRECTION_SHRINK,
     encoder: tuple[int, ...] = ENCODER_WIDTHS,
     dropout: float = DROPOUT,
+    dense_cues: bool = False,
 ) -> nn.Module:
     """``pokenet``, ``gru`` (Pokenet with a GRU) or ``screwnet``, reading the motion ``cues``
-    of ``with_motion`` besides the points through a per-point MLP of these ``encoder`` widths;
+    of ``with_motion`` (against every point of a frame with ``dense_cues``, else against the
+    points it sees) besides the points through a per-point MLP of these ``encoder`` widths;
     ``direction_shrink`` and ``dropout``: Pokenet's and the GRU's (ScrewNet* keeps its Plücker
     line as Jain et al. predict it, and its LSTM has no dropout)."""
     encoder = tuple(encoder)
     if kind in ("pokenet", "gru"):
         temporal = "transformer" if kind == "pokenet" else "gru"
         return Pokenet(
-            frames, temporal, dropout=dropout, cues=cues, direction_shrink=direction_shrink, encoder=encoder
+            frames,
+            temporal,
+            dropout=dropout,
+            cues=cues,
+            direction_shrink=direction_shrink,
+            encoder=encoder,
+            dense_cues=dense_cues,
         )
     if kind == "screwnet":
-        return ScrewNetK(frames, cues=cues, encoder=encoder)
+        return ScrewNetK(frames, cues=cues, encoder=encoder, dense_cues=dense_cues)
     raise ValueError(f"unknown model {kind!r} (pokenet, gru or screwnet)")

@@ -53,17 +53,22 @@ def augment(batch: Batch, config: AugmentConfig, generator: torch.Generator) -> 
     rotation = rotation * torch.where(mirrored[:, None], MIRROR, 1.0)[:, None, :]  # mirror first, then turn
     turned = torch.einsum("bij,btnj->btni", rotation, points)
     turned = turned + torch.randn(turned.shape, generator=generator) * config.jitter
+    # The whole frames' nearest points turn with the points, and follow them where dropped.
+    anchors = None if batch.anchors is None else torch.einsum("bij,btncj->btnci", rotation, batch.anchors)
     if config.dropout > 0:
         share = torch.rand(B, T, 1, generator=generator) * config.dropout
         dropped = torch.rand(B, T, N, generator=generator) < share
         source = torch.randint(0, N, (B, T, N), generator=generator)
         index = torch.where(dropped, source, torch.arange(N).expand(B, T, N))
         turned = torch.gather(turned, 2, index.unsqueeze(-1).expand(B, T, N, 3))
+        if anchors is not None:
+            anchors = torch.gather(anchors, 2, index[..., None, None].expand(*anchors.shape))
     revolute = (batch.types == 0) & (batch.mask > 0)
     states = torch.where(revolute.unsqueeze(-1), batch.states * side[:, None, None], batch.states)
     return replace(
         batch,
         points=turned,
+        anchors=anchors,
         states=states,
         directions=torch.einsum("bij,bkj->bki", rotation, batch.directions),
         positions=torch.einsum("bij,bkj->bki", rotation, batch.positions),

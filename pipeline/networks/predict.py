@@ -12,6 +12,7 @@ from torch import nn
 
 from pipeline.networks.architectures import Prediction
 from pipeline.networks.augment import MIRROR
+from pipeline.networks.nearest import nearest_points
 from pipeline.networks.targets import TYPES, Batch, make_batch, take_points
 from pipeline.oksm import OKSM, Joint
 
@@ -143,12 +144,16 @@ def predict(
     generator = generator or torch.Generator().manual_seed(0)
     device = next(model.parameters()).device
     model.eval()
-    views = []
+    cues = tuple(getattr(model, "cues", ())) if getattr(model, "dense_cues", False) else ()
+    views, anchors = [], []
     for _ in range(draws):
-        subset = take_points(full, count, generator).points.to(device)  # normalised from every point
+        subset = take_points(full, count, generator).points  # normalised from every point
+        nearest = nearest_points(subset, full.points, cues).to(device)  # in the whole frames
+        subset = subset.to(device)
         views += [subset, subset * MIRROR.to(device)] if mirror else [subset]
+        anchors += [nearest, nearest * MIRROR.to(device)] if mirror else [nearest]
     with torch.no_grad():  # every view in one pass: at batch 1, one pass of four costs little more than one
-        stacked = model(torch.cat(views))
+        stacked = model(torch.cat(views), torch.cat(anchors) if cues else None)
     size = len(full.points)
     predictions = [_rows(stacked, k * size, (k + 1) * size) for k in range(len(views))]
     if mirror:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,6 +27,7 @@ import torch
 
 from pipeline.geometry import gravity_frame
 from pipeline.geometry.front import sequence_front_yaw, yaw_rotation
+from pipeline.networks.nearest import gather_nearest, nearest_indices
 
 #: Joint slots per sample: joints beyond these are not predicted.
 SLOTS = 3
@@ -62,6 +64,9 @@ class Batch:
     """(B, K) frame where each joint starts to move, divided by T - 1."""
     point_link: torch.Tensor | None = None
     """(B, T, N) segmentation labels when the shards carry them (the analytic reference)."""
+    anchors: torch.Tensor | None = None
+    """(B, T, N, C, 3) for each point and motion cue, the nearest point of the whole reference
+    frame (``nearest``), normalised: what the cues are measured against (``with_motion``)."""
 
     def to(self, device: torch.device | str) -> Batch:
         """The batch on ``device``."""
@@ -153,6 +158,7 @@ def make_batch(rows: dict[str, Any]) -> Batch:
     positions = np.where(present, positions / scale_64[:, None, None], 0.0)
     states = np.where(types[..., None] == 1, states / scale_64[:, None, None], states)
     link = rows.get("point_link")
+    nearest = rows.get("nearest")  # found per sample when the stream decoded it (``with_nearest``)
     return Batch(
         normalised,
         center,
@@ -166,25 +172,48 @@ def make_batch(rows: dict[str, Any]) -> Batch:
         torch.as_tensor(states, dtype=torch.float32),
         torch.as_tensor(onsets, dtype=torch.float32),
         link,
+        None if nearest is None else gather_nearest(normalised, torch.as_tensor(nearest)),
     )
+
+
+def with_nearest(cues: Sequence[str]) -> Callable[[dict[str, Any]], dict[str, Any]]:
+    """What a ShardStream applies to each row group it decodes (``derive``): the ``nearest``
+    column, for each point and cue the nearest point of its whole reference frame
+    (``nearest_indices``), which ``make_batch`` turns into the batch's ``anchors``. Found
+    once per row group and cached with it, not in every training step."""
+    names = tuple(cues)
+
+    def derive(rows: dict[str, Any]) -> dict[str, Any]:
+        clouds = np.asarray(rows["points"], np.float32)
+        found = np.zeros((*clouds.shape[:3], len(names)), np.int32)
+        for row, cloud in enumerate(clouds):
+            found[row] = nearest_indices(cloud, names)
+        return {**rows, "nearest": torch.from_numpy(found)}
+
+    return derive
 
 
 def concat_batches(first: Batch, second: Batch) -> Batch:
     """One batch of both (same frames and points per frame); labels only where both carry them."""
+    optional = ("point_link", "anchors")
     joined = {
         name: torch.cat([value, getattr(second, name)])
         for name, value in vars(first).items()
-        if name != "point_link"
+        if name not in optional
     }
     link = None
     if first.point_link is not None and second.point_link is not None:
         link = torch.cat([first.point_link, second.point_link])
-    return Batch(**joined, point_link=link)
+    anchors = None
+    if first.anchors is not None and second.anchors is not None:
+        anchors = torch.cat([first.anchors, second.anchors])
+    return Batch(**joined, point_link=link, anchors=anchors)
 
 
 def take_points(batch: Batch, count: int, generator: torch.Generator) -> Batch:
     """The batch with ``count`` points per frame, a random subset drawn from ``generator``
-    (the shards' clouds are already farthest-point sampled, so any subset stays spread out)."""
+    (the shards' clouds are already farthest-point sampled, so any subset stays spread out),
+    and their ``anchors``."""
     B, T, N, _ = batch.points.shape
     if count >= N:
         return batch
@@ -193,4 +222,8 @@ def take_points(batch: Batch, count: int, generator: torch.Generator) -> Batch:
     index = torch.topk(torch.rand(B, T, N, generator=generator), count, dim=-1, largest=False).indices
     points = torch.gather(batch.points, 2, index.unsqueeze(-1).expand(B, T, count, 3))
     link = None if batch.point_link is None else torch.gather(batch.point_link, 2, index)
-    return Batch(**{**vars(batch), "points": points, "point_link": link})
+    anchors = None
+    if batch.anchors is not None:
+        C = batch.anchors.shape[3]
+        anchors = torch.gather(batch.anchors, 2, index[..., None, None].expand(B, T, count, C, 3))
+    return Batch(**{**vars(batch), "points": points, "point_link": link, "anchors": anchors})

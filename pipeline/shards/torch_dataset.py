@@ -5,8 +5,10 @@ Memory stays bounded by one row group per worker whatever the dataset's size, pl
 later passes (epochs) skip the Parquet decode, most of a small split's loading time. Row
 groups are dealt round-robin to training ranks (``rank`` of ``world``), then to DataLoader
 workers; with ``shuffle`` their order (and the rows within each) is permuted per epoch from
-``seed``, the same with or without the cache. Ranks stop at the same batch count, the fewest
-any rank has (``common_batches``); ``rank`` None streams all ranks' batches side by side.
+``seed``, the same with or without the cache. ``derive`` adds columns to each row group
+once it is decoded (work a transform would redo on every pass), and the cache keeps them.
+Ranks stop at the same batch count, the fewest any rank has (``common_batches``); ``rank``
+None streams all ranks' batches side by side.
 Fixed-size columns arrive as tensors shaped by the schema (``points``: frames x points x 3),
 other columns as Python values.
 """
@@ -42,6 +44,7 @@ class ShardStream(IterableDataset[Sample]):
         shuffle: bool = False,
         seed: int = 0,
         transform: Callable[[Sample], Sample] | None = None,
+        derive: Callable[[Sample], Sample] | None = None,
         cache_bytes: int = 0,
         rank: int | None = 0,
         world: int = 1,
@@ -53,6 +56,7 @@ class ShardStream(IterableDataset[Sample]):
         self.shuffle = shuffle
         self.seed = seed
         self.transform = transform
+        self.derive = derive  # applied to each row group as decoded: what the cache keeps
         self.epoch = 0
         self.cache_bytes = cache_bytes
         self.rank, self.world = rank, world
@@ -107,6 +111,8 @@ class ShardStream(IterableDataset[Sample]):
         tensors = {
             k: torch.from_numpy(np.array(v)) if isinstance(v, np.ndarray) else v for k, v in arrays.items()
         }
+        if self.derive is not None:
+            tensors = self.derive(tensors)
         size = sum(v.nbytes for v in tensors.values() if isinstance(v, torch.Tensor))
         if self._cached + size > self.cache_bytes:
             return tensors, False

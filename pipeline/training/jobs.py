@@ -29,9 +29,15 @@ log = logging.getLogger(__name__)
 
 def new_model(params: TrainParams, kind: str, frames: int) -> nn.Module:
     """A freshly initialised ``kind`` model as a ``train`` block describes it: the motion
-    channels it reads (``motion_cues``), ``direction_shrink``, ``encoder`` and ``dropout``."""
+    channels it reads (``motion_cues``, ``dense_cues``), ``direction_shrink``, ``encoder`` and ``dropout``."""
     return build_model(
-        kind, frames, params.cues(kind), params.direction_shrink, params.encoder, params.dropout
+        kind,
+        frames,
+        params.cues(kind),
+        params.direction_shrink,
+        params.encoder,
+        params.dropout,
+        params.dense_cues,
     )
 
 

@@ -8,7 +8,7 @@ import copy
 import logging
 import math
 import pickle
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,7 +22,14 @@ from tqdm import tqdm
 from pipeline.networks.architectures import DEFAULT_CUES, PointNetEncoder
 from pipeline.networks.augment import AugmentConfig, augment
 from pipeline.networks.losses import LossWeights, loss_terms, total_loss
-from pipeline.networks.targets import BATCH_COLUMNS, Batch, concat_batches, make_batch, take_points
+from pipeline.networks.targets import (
+    BATCH_COLUMNS,
+    Batch,
+    concat_batches,
+    make_batch,
+    take_points,
+    with_nearest,
+)
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
 from pipeline.shards.torch_dataset import ShardStream
@@ -83,9 +90,11 @@ def batches(
     seed: int,
     cache_mb: float = 0.0,
     ranks: Ranks = ALONE,
+    cues: Sequence[str] = (),
 ) -> ShardStream:
     """A stream of ``Batch`` objects from a split of a sequence dataset (``cache_mb``: see
-    ``TrainConfig``), the row groups of ``ranks``."""
+    ``TrainConfig``), the row groups of ``ranks``; with ``cues``, each batch's ``anchors``
+    for them (found once per row group: ``with_nearest``)."""
     return ShardStream(
         open_dataset(root, split),
         columns=BATCH_COLUMNS,
@@ -93,6 +102,7 @@ def batches(
         shuffle=shuffle,
         seed=seed,
         transform=make_batch,  # type: ignore[arg-type]
+        derive=with_nearest(cues) if cues else None,
         cache_bytes=int(cache_mb * 1e6),
         rank=ranks.rank,
         world=ranks.world,
@@ -100,12 +110,17 @@ def batches(
 
 
 def _split_or_none(
-    root: str | Path | None, split: str, batch_size: int, cache_mb: float
+    root: str | Path | None, split: str, batch_size: int, cache_mb: float, cues: Sequence[str]
 ) -> ShardStream | None:
     """The split's stream, or None when the dataset has no such split (few recordings)."""
     if root is None or split not in DatasetInfo.read(Path(root)).splits:
         return None
-    return batches(root, split, batch_size, False, 0, cache_mb)
+    return batches(root, split, batch_size, False, 0, cache_mb, cues=cues)
+
+
+def anchored_cues(model: nn.Module) -> tuple[str, ...]:
+    """The cues whose nearest points a model's batches carry: its own with ``dense_cues``."""
+    return tuple(getattr(model, "cues", ())) if getattr(model, "dense_cues", False) else ()
 
 
 def iterate_batches(stream: ShardStream) -> Iterator[Batch]:
@@ -136,7 +151,7 @@ def evaluate_loss(
     with torch.no_grad():
         for batch in iterate_batches(stream):
             batch = take_points(batch, points, generator).to(device())
-            prediction = model(batch.points)
+            prediction = model(batch.points, batch.anchors)
             terms = loss_terms(prediction, batch)
             size = batch.points.shape[0]
             for name, value in terms.items():
@@ -174,11 +189,15 @@ def train(
     torch.use_deterministic_algorithms(True, warn_only=True)
     model.to(device())
     share = per_rank_batch(config.batch_size, ranks)
-    train_stream = batches(train_root, "train", share, True, config.seed, config.cache_mb, ranks)
-    val_stream = _split_or_none(val_root if ranks.leader else None, "val", config.batch_size, config.cache_mb)
+    cues = anchored_cues(model)
+    train_stream = batches(train_root, "train", share, True, config.seed, config.cache_mb, ranks, cues)
+    val_root = val_root if ranks.leader else None
+    val_stream = _split_or_none(val_root, "val", config.batch_size, config.cache_mb, cues)
     replay = None
     if replay_root is not None and config.replay_batch > 0:
-        replay_stream = batches(replay_root, "train", config.replay_batch, True, config.seed + 1, 0.0, ranks)
+        replay_stream = batches(
+            replay_root, "train", config.replay_batch, True, config.seed + 1, 0.0, ranks, cues
+        )
         replay = endless_batches(replay_stream, replay_root)
     stepped = wrap(model, ranks)
     steps = max(1, config.epochs * len(train_stream))
@@ -220,7 +239,7 @@ def train(
                 batch = concat_batches(batch, take_points(next(replay), config.points, generator))
             batch = augment(batch, config.augment, generator)
             batch = batch.to(device())
-            loss = total_loss(loss_terms(stepped(batch.points), batch), config.loss)
+            loss = total_loss(loss_terms(stepped(batch.points, batch.anchors), batch), config.loss)
             optimiser.zero_grad()
             loss.backward()  # type: ignore[no-untyped-call]
             nn.utils.clip_grad_norm_(model.parameters(), config.clip_norm)
@@ -267,6 +286,7 @@ def save_checkpoint(model: nn.Module, kind: str, frames: int, path: str | Path, 
         "cues": cues,
         "encoder": widths,
         "dropout": float(getattr(model, "dropout", 0.0)),  # ScrewNet* has none
+        "dense_cues": bool(getattr(model, "dense_cues", False)),
         "state_dict": model.state_dict(),
         "card": card,
     }
@@ -296,6 +316,7 @@ def load_checkpoint(path: str | Path) -> tuple[nn.Module, dict[str, Any]]:
         tuple(saved["cues"]),
         encoder=tuple(saved["encoder"]),
         dropout=float(saved["dropout"]),  # a fine-tune trains with its init's
+        dense_cues=bool(saved.get("dense_cues", False)),  # older checkpoints: against the points seen
     )
     state = dict(saved["state_dict"])
     try:

@@ -8,9 +8,9 @@ from typing import Annotated, Literal, get_args
 
 from pydantic import AfterValidator, ConfigDict, Field
 
-from pipeline.networks.architectures import MOTION_CUES
 from pipeline.networks.augment import AugmentConfig
 from pipeline.networks.losses import LossWeights
+from pipeline.networks.nearest import MOTION_CUES
 from pipeline.training.loop import TrainConfig
 
 Model = Literal["pokenet", "gru", "screwnet"]
@@ -109,6 +109,8 @@ class TrainParams(Recipe):
         default_factory=lambda: {"pokenet": ("first",), "gru": ("first",), "screwnet": ("first",)}
     )
     """Per model, the motion channels each point carries (``networks.with_motion``)."""
+    dense_cues: bool = True
+    """Every model: the motion cues measured against every point of a frame, not the subset seen."""
     direction_shrink: Share = 0.3
     """Pokenet and the GRU: direction components under this share pulled to zero; 0: off."""
     dropout: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.0

@@ -14,7 +14,6 @@ from torch import nn
 
 from pipeline.geometry import make_transform
 from pipeline.networks.architectures import (
-    MOTION_CUES,
     Prediction,
     build_model,
     shrink_small_components,
@@ -22,11 +21,12 @@ from pipeline.networks.architectures import (
 )
 from pipeline.networks.augment import AugmentConfig, augment
 from pipeline.networks.losses import LossWeights, loss_terms, total_loss
+from pipeline.networks.nearest import MOTION_CUES
 from pipeline.networks.predict import to_oksms
-from pipeline.networks.targets import SLOTS, make_batch, object_frame, take_points
+from pipeline.networks.targets import SLOTS, make_batch, object_frame, take_points, with_nearest
 from pipeline.training.loop import load_checkpoint, save_checkpoint
 from pipeline.training.model_card import DEFAULT_POINTS, trained_points
-from tests.networks.helpers import T, moving_rows, random_prediction
+from tests.networks.helpers import N, T, moving_rows, random_prediction
 
 
 def test_the_motion_channels_are_offsets_from_the_nearest_points_of_frame_0_and_the_frame_before() -> None:
@@ -42,6 +42,33 @@ def test_the_motion_channels_are_offsets_from_the_nearest_points_of_frame_0_and_
                 np.testing.assert_allclose(channels[b, t, :, columns], expected, atol=1e-6)
     np.testing.assert_array_equal(channels[..., :3], clouds)
     assert np.abs(channels[:, 1:, :, 3:6]).max() > 0.01  # the panels move: not all zeros
+
+
+def test_the_motion_cues_are_measured_against_every_point_of_a_frame() -> None:
+    rows = moving_rows(3)
+    batch = make_batch(with_nearest(MOTION_CUES)(rows))  # as a training stream decodes its rows
+    subset = take_points(batch, 16, torch.Generator().manual_seed(0))
+    assert subset.anchors is not None and subset.anchors.shape == (3, T, 16, 2, 3)
+    dense = with_motion(subset.points, MOTION_CUES, anchors=subset.anchors)
+    torch.testing.assert_close(dense, with_motion(subset.points, MOTION_CUES, reference=batch.points))
+    clouds, seen, found = batch.points.numpy(), subset.points.numpy(), dense.numpy()
+    for b in range(len(clouds)):
+        for t in range(T):
+            for reference, columns in ((clouds[b, 0], slice(3, 6)), (clouds[b, max(t - 1, 0)], slice(6, 9))):
+                _, nearest = cKDTree(reference).query(seen[b, t])
+                np.testing.assert_allclose(
+                    found[b, t, :, columns], seen[b, t] - reference[nearest], atol=1e-6
+                )
+    # The base's points are the same in every frame: against the whole of frame 0 they have not
+    # moved at all, against the 16 points drawn of it they seem to.
+    base = clouds[:, 0, None, : N // 2]  # (B, 1, 32, 3)
+    still = (np.abs(seen[:, :, :, None] - base[:, :, None]).sum(-1) < 1e-7).any(-1)  # (B, T, 16)
+    sparse = with_motion(subset.points, ("first",)).numpy()
+    assert still[:, 1:].sum() > 20
+    assert np.abs(found[..., 3:6][still]).max() < 1e-6
+    assert np.linalg.norm(sparse[..., 3:][still], axis=-1).mean() > 0.02
+    with pytest.raises(ValueError, match="anchors for 2 cues"):
+        with_motion(subset.points, ("first",), anchors=subset.anchors)
 
 
 def test_each_motion_cue_can_be_left_out() -> None:
@@ -138,6 +165,26 @@ def test_augmentation_turns_the_labels_with_the_points() -> None:
         (before * batch.directions[0, 0]).sum(), (after * turned.directions[0, 0]).sum(), atol=1e-5
     )
     assert not torch.allclose(turned.points, batch.points)
+    # The whole frames' nearest points, which the motion cues are measured against, turn with the
+    # points seen and follow them where the dropout copies some.
+    subset = take_points(
+        make_batch(with_nearest(MOTION_CUES)(moving_rows(2))), 16, torch.Generator().manual_seed(0)
+    )
+    config = AugmentConfig(jitter=0.0, dropout=0.5, rotate_deg=40.0, mirror=0.5)
+    moved = augment(subset, config, torch.Generator().manual_seed(3))
+    assert moved.anchors is not None and subset.anchors is not None
+    cues = (
+        with_motion(subset.points, MOTION_CUES, anchors=subset.anchors)[..., 3:]
+        .reshape(2, T, 16, 2, 3)
+        .norm(dim=-1)
+    )
+    turned = (
+        with_motion(moved.points, MOTION_CUES, anchors=moved.anchors)[..., 3:]
+        .reshape(2, T, 16, 2, 3)
+        .norm(dim=-1)
+    )
+    assert not torch.allclose(moved.points, subset.points)
+    assert torch.isin(turned.round(decimals=4), cues.round(decimals=4)).all()  # each a point's own
 
 
 def _moved(

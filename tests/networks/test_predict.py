@@ -54,6 +54,21 @@ def test_more_draws_see_other_points_deterministically() -> None:
         _predict(model, points, 16, 0)
 
 
+def test_a_model_with_dense_cues_is_shown_every_point_of_each_frame() -> None:
+    points = np.asarray(moving_rows(2)["points"])
+    torch.manual_seed(0)
+    dense = build_model("pokenet", T, dense_cues=True)
+    plain = build_model("pokenet", T)
+    plain.load_state_dict(
+        dense.state_dict()
+    )  # the same weights: only what the cues are measured against differs
+    subset = _predict(dense, points, 16, 1)
+    assert any(not np.allclose(a, b) for a, b in zip(subset, _predict(plain, points, 16, 1), strict=True))
+    every = points.shape[2]  # shown every point, the points are their own whole frames
+    whole = zip(_predict(dense, points, every, 1), _predict(plain, points, every, 1), strict=True)
+    assert all(np.allclose(a, b) for a, b in whole)
+
+
 def test_a_prediction_on_the_mirrored_sample_turns_back_to_the_sample() -> None:
     batch = make_batch(moving_rows(4))  # revolute and prismatic slots, one or two joints
     mirror_only = AugmentConfig(jitter=0.0, dropout=0.0, rotate_deg=0.0, mirror=1.0)

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -150,6 +151,26 @@ def test_torch_stream_cache_gives_the_same_passes_and_stays_intact(dataset_root:
     assert all(torch.equal(a, s["points"]) for a, s in zip(first, one_by_one, strict=True))
     small = ShardStream(dataset_root, "train", columns=columns, cache_bytes=1000)
     assert len(list(small)) == 90 and not small._cache  # a budget below one row group: streamed
+
+
+def test_derived_columns_are_computed_once_per_row_group_and_cached(dataset_root: Path) -> None:
+    calls: list[int] = []
+
+    def derive(rows: dict[str, Any]) -> dict[str, Any]:
+        calls.append(len(rows["points"]))
+        return {**rows, "extent": rows["points"].flatten(1).abs().amax(dim=1)}
+
+    stream = ShardStream(
+        dataset_root, "train", columns=["points"], batch_size=8, derive=derive, cache_bytes=10**8
+    )
+    for epoch in (0, 1, 2):
+        stream.set_epoch(epoch)
+        for batch in stream:
+            assert torch.equal(batch["extent"], batch["points"].flatten(1).abs().amax(dim=1))
+    assert sum(calls) == 90 and len(calls) == len(stream._units)  # the first pass only
+    uncached = ShardStream(dataset_root, "train", columns=["points"], derive=derive)
+    calls.clear()
+    assert len(list(uncached)) == 90 and sum(calls) == 90
 
 
 def test_truncated_shard_is_refused_with_file_name(dataset_root: Path) -> None:

@@ -9,7 +9,7 @@ import torch
 
 from pipeline.networks.architectures import build_model
 from pipeline.networks.losses import LossWeights
-from pipeline.networks.targets import Batch, concat_batches
+from pipeline.networks.targets import Batch, concat_batches, take_points
 from pipeline.shards import DatasetWriter, Provenance
 from pipeline.training.loop import TrainConfig, batches, evaluate_loss, iterate_batches, train
 from tests.shards.helpers import DIMS, sample_rows
@@ -88,3 +88,11 @@ def test_two_batches_join_sample_by_sample(tmp_path: Path) -> None:
     joined = concat_batches(first, second)
     assert joined.points.shape[0] == 4 and joined.directions.shape[0] == 4 and joined.point_link is None
     assert torch.equal(joined.points[2:], second.points) and torch.equal(joined.dof[:2], first.dof)
+    # The nearest points of the whole frames join too, where both batches carry them.
+    anchored = batches(tmp_path, "train", 2, False, 0, cues=("first",))
+    first, second = (take_points(b, 8, torch.Generator()) for b in list(iterate_batches(anchored))[:2])
+    joined = concat_batches(first, second)
+    assert first.anchors is not None and second.anchors is not None and joined.anchors is not None
+    assert first.anchors.shape == (2, 12, 8, 1, 3)
+    assert torch.equal(joined.anchors, torch.cat([first.anchors, second.anchors]))
+    assert concat_batches(first, Batch(**{**vars(second), "anchors": None})).anchors is None
