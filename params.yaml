@@ -152,11 +152,12 @@ train:
   points: 64                   # points per frame the model sees, a random subset of the shards' 1024: twice the
                                #   steps of 128 in the same minutes, and more steps beat more points (reports/experiments.md)
   motion_cues:                 # per model, the motion channels each point carries (architectures.with_motion):
-    pokenet: [first]           #   first: offset from the nearest point of frame 0; before: from that of the frame before
-    gru: [first]               # the ablation keeps Pokenet's inputs
-    screwnet: [first]          # with both cues ScrewNet* takes drawers' slides for vertical axes
+    pokenet: [first, before]   #   first: offset from the nearest point of frame 0 (how far a part has come); before:
+                               #   from that of the frame before (which part moves now: the order)
+    gru: [first, before]       # the ablation keeps Pokenet's inputs
+    screwnet: [first]          # with both cues (against the points seen) ScrewNet* took drawers' slides for vertical axes
   dense_cues: true             # every model: the cues measured against every point of a frame (the shards' 1024), not
-                               #   the few it sees, whose spacing hides a drawer's slide (architectures.with_motion)
+                               #   the few it sees, whose spacing hides a drawer's slide and a frame's step (nearest.py)
   direction_shrink: 0.3        # Pokenet and the GRU: direction components under about this share of the length
                                #   pulled smoothly to zero (architectures.shrink_small_components), so that axes along the
                                #   object frame come out exact; 0 turns it off (evaluate.unshrunk scores without it)
