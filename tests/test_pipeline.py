@@ -146,7 +146,9 @@ def test_dvc_repro_from_a_fresh_copy(tmp_path: Path) -> None:
     _commit(work, "run 1")
     changed = _metrics_diff_after_seed(work, params, 1)
     pokenet = changed.get("metrics/evaluate/pokenet.json", {})
-    assert any(key.endswith("direction_deg.axis_1.mean") for key in pokenet), sorted(changed)
+    # (the refinement may put both seeds' tiny models on the same frame axis: then the lines differ)
+    axis_1 = (".direction_deg.axis_1.mean", ".position_cm.axis_1.mean")
+    assert any(key.endswith(axis_1) for key in pokenet), sorted(pokenet)
     # Seeded and deterministic: the first seed again gives the first run's numbers.
     same = _metrics_diff_after_seed(work, params, 0)
     assert "metrics/evaluate/pokenet.json" not in same, same
