@@ -28,23 +28,31 @@ def reference_frames(cue: str, frames: int) -> list[int]:
     return [0] * frames if cue == "first" else [max(t - 1, 0) for t in range(frames)]
 
 
+def _nearest_in(query: np.ndarray, cloud: np.ndarray, frames: list[int]) -> np.ndarray:
+    """(T, N) int: for each point of ``query``'s frame t (T, N, 3), where the nearest point of
+    ``cloud``'s frame ``frames[t]`` (T, M, 3) lies, as frames[t] * M + its index: a k-d tree
+    per reference frame (scipy), several times faster on the CPU than distance matrices."""
+    T, N, _ = query.shape
+    found = np.empty((T, N), np.int64)
+    for f in sorted(set(frames)):
+        ts = [t for t, g in enumerate(frames) if g == f]
+        found[ts] = f * cloud.shape[1] + cKDTree(cloud[f]).query(query[ts].reshape(-1, 3))[1].reshape(
+            len(ts), N
+        )
+    return found
+
+
 def nearest_indices(clouds: np.ndarray, cues: Sequence[str]) -> np.ndarray:
     """(T, N, C) int32: for each point of frame t of ``clouds`` (T, N, 3) and cue c, where the
     nearest point of its reference frame f (``reference_frames``) lies, as f * N + its index."""
     T, N, _ = clouds.shape
-    found = np.empty((T, N, len(cues)), np.int32)
-    for c, cue in enumerate(cues):
-        frames = reference_frames(cue, T)
-        for f in sorted(set(frames)):
-            ts = [t for t, g in enumerate(frames) if g == f]
-            index = cKDTree(clouds[f]).query(clouds[ts].reshape(-1, 3))[1]
-            found[ts, :, c] = f * N + index.reshape(len(ts), N)
-    return found
+    found = [_nearest_in(clouds, clouds, reference_frames(cue, T)) for cue in cues]
+    return np.stack(found, axis=-1).astype(np.int32) if found else np.zeros((T, N, 0), np.int32)
 
 
 def gather_nearest(clouds: torch.Tensor, indices: torch.Tensor) -> torch.Tensor:
-    """(B, T, N, C, 3): the points of ``clouds`` (B, T, N, 3) that ``indices`` (B, T, N, C,
-    from ``nearest_indices``) name."""
+    """(B, T, N, C, 3): the points of ``clouds`` (B, T, M, 3) that ``indices`` (B, T, N, C, as
+    ``nearest_indices`` gives them) name."""
     B, T, N, C = indices.shape
     flat = indices.long().reshape(B, T * N * C, 1).expand(-1, -1, 3)
     return torch.gather(clouds.reshape(B, -1, 3), 1, flat).reshape(B, T, N, C, 3)
@@ -52,27 +60,21 @@ def gather_nearest(clouds: torch.Tensor, indices: torch.Tensor) -> torch.Tensor:
 
 def nearest_points(points: torch.Tensor, reference: torch.Tensor, cues: Sequence[str]) -> torch.Tensor:
     """(B, T, N, C, 3): for each point of ``points`` (B, T, N, 3) and cue c, the nearest point of
-    its reference frame in ``reference`` (B, T, M, 3). On the CPU by a k-d tree per reference
-    cloud (scipy), several times faster there than distance matrices; elsewhere by those."""
-    T = points.shape[1]
+    its reference frame in ``reference`` (B, T, M, 3): by k-d trees on the CPU, elsewhere by
+    distance matrices."""
+    B, T, N, _ = points.shape
+    if points.device.type == "cpu":
+        query, cloud = points.detach().numpy(), reference.detach().numpy()
+        indices = np.zeros((B, T, N, len(cues)), np.int64)
+        for c, cue in enumerate(cues):
+            for b in range(B):
+                indices[b, :, :, c] = _nearest_in(query[b], cloud[b], reference_frames(cue, T))
+        return gather_nearest(reference, torch.from_numpy(indices))
     columns = []
     for cue in cues:
-        frames = reference_frames(cue, T)
-        if points.device.type != "cpu":
-            nearest = []
-            for t, f in enumerate(frames):
-                index = torch.cdist(points[:, t], reference[:, f]).argmin(dim=-1, keepdim=True)
-                nearest.append(reference[:, f].gather(1, index.expand(-1, -1, 3)))
-            columns.append(torch.stack(nearest, dim=1))
-            continue
-        query, cloud = points.detach().numpy(), reference.detach().numpy()
-        found = np.empty_like(query)
-        for b in range(len(query)):
-            for f in sorted(set(frames)):
-                ts = [t for t, g in enumerate(frames) if g == f]
-                index = cKDTree(cloud[b, f]).query(query[b, ts].reshape(-1, 3))[1]
-                found[b, ts] = cloud[b, f][index].reshape(len(ts), -1, 3)
-        columns.append(torch.from_numpy(found))
-    if not columns:
-        return points.new_zeros((*points.shape[:3], 0, 3))
-    return torch.stack(columns, dim=3)
+        nearest = []
+        for t, f in enumerate(reference_frames(cue, T)):
+            index = torch.cdist(points[:, t], reference[:, f]).argmin(dim=-1, keepdim=True)
+            nearest.append(reference[:, f].gather(1, index.expand(-1, -1, 3)))
+        columns.append(torch.stack(nearest, dim=1))
+    return torch.stack(columns, dim=3) if columns else points.new_zeros((B, T, N, 0, 3))
