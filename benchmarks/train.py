@@ -113,11 +113,22 @@ def main() -> None:
     torch.manual_seed(0)
     params = read_block(args.params, "train", TrainParams)
     config = params.train_config("pokenet")  # batch, points and augmentation are the same for all
+    loaded: dict[tuple[str, ...], tuple[float, float, list[Batch]]] = {}
+
+    def batches_for(kind: str) -> tuple[float, float, list[Batch]]:
+        """The loader's rates in and after the first epoch, and its batches, for ``kind``'s cues
+        (their nearest points in the whole frames found as the shards are decoded)."""
+        anchored = params.cues(kind) if params.dense_cues else ()
+        if anchored not in loaded:
+            train = batches(args.data, "train", config.batch_size, True, 0, config.cache_mb, cues=anchored)
+            decoding, _ = loader_rate(
+                train, config, len(train)
+            )  # the first epoch decodes (and fills the cache)
+            loaded[anchored] = (decoding, *loader_rate(train, config, args.batches))
+        return loaded[anchored]
+
     cues = params.cues("pokenet")
-    anchored = cues if params.dense_cues else ()  # the nearest points of the whole frames, found as decoded
-    train = batches(args.data, "train", config.batch_size, True, 0, config.cache_mb, cues=anchored)
-    decoding, _ = loader_rate(train, config, len(train))  # the first epoch decodes (and fills the cache)
-    loading, made = loader_rate(train, config, args.batches)
+    decoding, loading, made = batches_for("pokenet")
     frames = made[0].points.shape[1]
     threads = torch.get_num_threads()
     print(f"batch {config.batch_size}, {config.points} points per frame, {frames} frames, {threads} threads")
@@ -141,11 +152,11 @@ def main() -> None:
     encoder = params.encoder
     for kind in ("pokenet", "gru", "screwnet"):
         model = new_model(params, kind, frames)
-        if params.cues(kind) != cues:
-            raise SystemExit(f"{kind} reads other motion cues than Pokenet: this benchmark times one set")
-        training = training_rate(model, made)
+        _, loading, own = batches_for(kind)
+        anchored = params.cues(kind) if params.dense_cues else ()
+        training = training_rate(model, own)
         model.eval()
-        one, one_anchors = made[0].points[:1], None if made[0].anchors is None else made[0].anchors[:1]
+        one, one_anchors = own[0].points[:1], None if own[0].anchors is None else own[0].anchors[:1]
         with torch.no_grad():
             for _ in range(5):
                 model(one, one_anchors)

@@ -145,10 +145,13 @@ def predict(
     device = next(model.parameters()).device
     model.eval()
     cues = tuple(getattr(model, "cues", ())) if getattr(model, "dense_cues", False) else ()
+    subsets = [
+        take_points(full, count, generator).points for _ in range(draws)
+    ]  # normalised from every point
+    # The nearest points of the whole frames, every draw in one search (one k-d tree per frame).
+    found = nearest_points(torch.cat(subsets, dim=2), full.points, cues).to(device).chunk(draws, dim=2)
     views, anchors = [], []
-    for _ in range(draws):
-        subset = take_points(full, count, generator).points  # normalised from every point
-        nearest = nearest_points(subset, full.points, cues).to(device)  # in the whole frames
+    for subset, nearest in zip(subsets, found, strict=True):
         subset = subset.to(device)
         views += [subset, subset * MIRROR.to(device)] if mirror else [subset]
         anchors += [nearest, nearest * MIRROR.to(device)] if mirror else [nearest]

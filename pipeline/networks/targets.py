@@ -64,9 +64,13 @@ class Batch:
     """(B, K) frame where each joint starts to move, divided by T - 1."""
     point_link: torch.Tensor | None = None
     """(B, T, N) segmentation labels when the shards carry them (the analytic reference)."""
+    nearest: torch.Tensor | None = None
+    """(B, T, N, C) for each point and motion cue, where the nearest point of its reference
+    frame lies among ``points`` (``nearest.nearest_indices``): ``take_points`` makes the
+    subset's ``anchors`` of it."""
     anchors: torch.Tensor | None = None
     """(B, T, N, C, 3) for each point and motion cue, the nearest point of the whole reference
-    frame (``nearest``), normalised: what the cues are measured against (``with_motion``)."""
+    frame, normalised: what the cues are measured against (``with_motion``)."""
 
     def to(self, device: torch.device | str) -> Batch:
         """The batch on ``device``."""
@@ -172,7 +176,7 @@ def make_batch(rows: dict[str, Any]) -> Batch:
         torch.as_tensor(states, dtype=torch.float32),
         torch.as_tensor(onsets, dtype=torch.float32),
         link,
-        None if nearest is None else gather_nearest(normalised, torch.as_tensor(nearest)),
+        None if nearest is None else torch.as_tensor(nearest),
     )
 
 
@@ -195,7 +199,7 @@ def with_nearest(cues: Sequence[str]) -> Callable[[dict[str, Any]], dict[str, An
 
 def concat_batches(first: Batch, second: Batch) -> Batch:
     """One batch of both (same frames and points per frame); labels only where both carry them."""
-    optional = ("point_link", "anchors")
+    optional = ("point_link", "nearest", "anchors")
     joined = {
         name: torch.cat([value, getattr(second, name)])
         for name, value in vars(first).items()
@@ -204,16 +208,18 @@ def concat_batches(first: Batch, second: Batch) -> Batch:
     link = None
     if first.point_link is not None and second.point_link is not None:
         link = torch.cat([first.point_link, second.point_link])
-    anchors = None
+    nearest = anchors = None
+    if first.nearest is not None and second.nearest is not None:
+        nearest = torch.cat([first.nearest, second.nearest])
     if first.anchors is not None and second.anchors is not None:
         anchors = torch.cat([first.anchors, second.anchors])
-    return Batch(**joined, point_link=link, anchors=anchors)
+    return Batch(**joined, point_link=link, nearest=nearest, anchors=anchors)
 
 
 def take_points(batch: Batch, count: int, generator: torch.Generator) -> Batch:
     """The batch with ``count`` points per frame, a random subset drawn from ``generator``
     (the shards' clouds are already farthest-point sampled, so any subset stays spread out),
-    and their ``anchors``."""
+    and with ``nearest`` the subset's ``anchors``: the nearest points of the whole frames."""
     B, T, N, _ = batch.points.shape
     if count >= N:
         return batch
@@ -222,8 +228,12 @@ def take_points(batch: Batch, count: int, generator: torch.Generator) -> Batch:
     index = torch.topk(torch.rand(B, T, N, generator=generator), count, dim=-1, largest=False).indices
     points = torch.gather(batch.points, 2, index.unsqueeze(-1).expand(B, T, count, 3))
     link = None if batch.point_link is None else torch.gather(batch.point_link, 2, index)
-    anchors = None
-    if batch.anchors is not None:
-        C = batch.anchors.shape[3]
-        anchors = torch.gather(batch.anchors, 2, index[..., None, None].expand(B, T, count, C, 3))
-    return Batch(**{**vars(batch), "points": points, "point_link": link, "anchors": anchors})
+    anchors = batch.anchors
+    if batch.nearest is not None:
+        C = batch.nearest.shape[3]
+        chosen = torch.gather(batch.nearest, 2, index.unsqueeze(-1).expand(B, T, count, C))
+        anchors = gather_nearest(batch.points, chosen)
+    elif anchors is not None:
+        anchors = torch.gather(anchors, 2, index[..., None, None].expand(B, T, count, *anchors.shape[3:]))
+    subset = {"points": points, "point_link": link, "nearest": None, "anchors": anchors}
+    return Batch(**{**vars(batch), **subset})
