@@ -281,6 +281,12 @@ class ScrewNetK(nn.Module):
         )
 
 
+def anchored_cues(model: nn.Module) -> tuple[str, ...]:
+    """The cues whose nearest points in the whole frames a model reads (``anchors``): its own
+    with ``dense_cues``, else none (it searches among the points it sees)."""
+    return tuple(getattr(model, "cues", ())) if getattr(model, "dense_cues", False) else ()
+
+
 def build_model(
     kind: str,
     frames: int,

@@ -10,7 +10,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from pipeline.networks.architectures import Prediction
+from pipeline.networks.architectures import Prediction, anchored_cues
 from pipeline.networks.augment import MIRROR
 from pipeline.networks.nearest import nearest_points
 from pipeline.networks.targets import TYPES, Batch, make_batch, take_points
@@ -144,7 +144,7 @@ def predict(
     generator = generator or torch.Generator().manual_seed(0)
     device = next(model.parameters()).device
     model.eval()
-    cues = tuple(getattr(model, "cues", ())) if getattr(model, "dense_cues", False) else ()
+    cues = anchored_cues(model)
     subsets = [
         take_points(full, count, generator).points for _ in range(draws)
     ]  # normalised from every point

@@ -19,7 +19,7 @@ from torch import nn
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from tqdm import tqdm
 
-from pipeline.networks.architectures import DEFAULT_CUES, PointNetEncoder
+from pipeline.networks.architectures import DEFAULT_CUES, PointNetEncoder, anchored_cues
 from pipeline.networks.augment import AugmentConfig, augment
 from pipeline.networks.losses import LossWeights, loss_terms, total_loss
 from pipeline.networks.targets import (
@@ -116,11 +116,6 @@ def _split_or_none(
     if root is None or split not in DatasetInfo.read(Path(root)).splits:
         return None
     return batches(root, split, batch_size, False, 0, cache_mb, cues=cues)
-
-
-def anchored_cues(model: nn.Module) -> tuple[str, ...]:
-    """The cues whose nearest points a model's batches carry: its own with ``dense_cues``."""
-    return tuple(getattr(model, "cues", ())) if getattr(model, "dense_cues", False) else ()
 
 
 def iterate_batches(stream: ShardStream) -> Iterator[Batch]:
