@@ -172,6 +172,32 @@ def test_the_two_sapien_shaders_give_the_same_points_and_links(
     assert gap.max() < 5e-4, f"points differ by up to {gap.max() * 1e3:.2f} mm"
 
 
+def test_links_are_told_apart_after_the_scene_has_handed_out_thousands_of_ids(
+    sapien_renderer: Renderer, workdir: Path
+) -> None:
+    """One scene serves every object a worker renders, and each load takes new entity ids:
+    a larger run passed 4096 of them. Past that, a frame's links are those of a fresh scene."""
+    obj = generate("fridge", 2, workdir)
+    camera = CameraConfig(width=160, height=120)
+    world_from_camera = camera.sample_pose(np.random.default_rng(0), *obj.bounds(), obj.front)
+    qpos = obj.articulation.qpos({op.joint: 0.6 * op.open_limit for op in obj.operations})
+    frames = []
+    for fillers in (0, 4200):
+        scene = sapien_renderer._scene  # type: ignore[attr-defined]
+        added = [scene.create_actor_builder().build_kinematic(name="filler") for _ in range(fillers)]
+        for entity in added:
+            scene.remove_entity(entity)
+        sapien_renderer.load(obj, camera)
+        ids = [link.entity.per_scene_id for link in sapien_renderer._articulation.get_links()]  # type: ignore[attr-defined]
+        frames.append(sapien_renderer.render(qpos, None, world_from_camera))
+        sapien_renderer.unload()
+    assert min(ids) > 4096
+    assert (frames[0].link >= 0).sum() > 1000
+    assert len(np.unique(frames[0].link[frames[0].link >= 0])) == len(ids)
+    np.testing.assert_array_equal(frames[1].link, frames[0].link)
+    np.testing.assert_array_equal(frames[1].xyz, frames[0].xyz)
+
+
 def test_an_unknown_shader_is_refused_when_configured() -> None:
     with pytest.raises(ValueError, match=r"unknown camera shader 'pbr'.*minimal, default"):
         CameraConfig(shader="pbr")

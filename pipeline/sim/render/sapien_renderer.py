@@ -23,6 +23,16 @@ from pipeline.sim.sim_error import SimError
 OPENCV_FROM_SAPIEN = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
 
 
+def entity_lookup(labels: dict[int, int]) -> NDArray[np.int32]:
+    """Label of every per-scene entity id up to the largest of ``labels`` (id -> label), the
+    others ``BACKGROUND``, one past it too, where the segmentation's larger ids are clamped.
+    A scene that outlives its objects hands out ever larger ids: thousands of loads pass 4096."""
+    lookup = np.full(max(labels, default=0) + 2, BACKGROUND, dtype=np.int32)
+    for entity, label in labels.items():
+        lookup[entity] = label
+    return lookup
+
+
 def _pose(matrix: NDArray[np.float64]) -> Any:
     import sapien
 
@@ -89,10 +99,8 @@ class SapienRenderer:
         low = obj.lowest_z()
         self._floor.set_pose(sapien.Pose([0.0, 0.0, low - 0.002]))
         link_index = {name: k for k, name in enumerate(obj.articulation.links)}
-        lookup = np.full(1 << 12, BACKGROUND, dtype=np.int32)
-        for link in articulation.get_links():
-            lookup[link.entity.per_scene_id] = link_index[link.name]
-        lookup[self._hand.per_scene_id] = HAND
+        labels = {link.entity.per_scene_id: link_index[link.name] for link in articulation.get_links()}
+        lookup = entity_lookup({**labels, self._hand.per_scene_id: HAND})
         active = [joint.name for joint in articulation.get_active_joints()]
         self._order = [obj.articulation.actuated.index(name) for name in active]
         self._articulation, self._lookup = articulation, lookup
