@@ -197,6 +197,26 @@ def with_nearest(cues: Sequence[str]) -> Callable[[dict[str, Any]], dict[str, An
     return derive
 
 
+def prepared(cues: Sequence[str] = ()) -> Callable[[dict[str, Any]], dict[str, Any]]:
+    """What a training stream applies to each row group it decodes (``derive``): the group
+    made into one ``Batch`` (``make_batch``; a sample's frame, normalisation and labels do
+    not depend on its batch), with ``nearest`` for ``cues`` (``with_nearest``), as columns that
+    the cache keeps in place of the rows and ``from_prepared`` makes batches of. Made once per
+    row group, not in every step."""
+    find = with_nearest(cues) if cues else None
+
+    def derive(rows: dict[str, Any]) -> dict[str, Any]:
+        batch = make_batch(rows if find is None else find(rows))
+        return {name: value for name, value in vars(batch).items() if value is not None}
+
+    return derive
+
+
+def from_prepared(rows: dict[str, Any]) -> Batch:
+    """The ``Batch`` of rows that ``prepared`` made."""
+    return Batch(**rows)
+
+
 def concat_batches(first: Batch, second: Batch) -> Batch:
     """One batch of both (same frames and points per frame); labels only where both carry them."""
     optional = ("point_link", "nearest", "anchors")

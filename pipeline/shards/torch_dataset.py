@@ -5,8 +5,9 @@ Memory stays bounded by one row group per worker whatever the dataset's size, pl
 later passes (epochs) skip the Parquet decode, most of a small split's loading time. Row
 groups are dealt round-robin to training ranks (``rank`` of ``world``), then to DataLoader
 workers; with ``shuffle`` their order (and the rows within each) is permuted per epoch from
-``seed``, the same with or without the cache. ``derive`` adds columns to each row group
-once it is decoded (work a transform would redo on every pass), and the cache keeps them.
+``seed``, the same with or without the cache. ``derive`` turns each row group, once it is
+decoded, into the columns batches are taken from (work a transform would redo on every
+pass), and the cache keeps those.
 Ranks stop at the same batch count, the fewest any rank has (``common_batches``); ``rank``
 None streams all ranks' batches side by side.
 Fixed-size columns arrive as tensors shaped by the schema (``points``: frames x points x 3),

@@ -26,9 +26,9 @@ from pipeline.networks.targets import (
     BATCH_COLUMNS,
     Batch,
     concat_batches,
-    make_batch,
+    from_prepared,
+    prepared,
     take_points,
-    with_nearest,
 )
 from pipeline.shards.info import DatasetInfo
 from pipeline.shards.reader import open_dataset
@@ -93,16 +93,17 @@ def batches(
     cues: Sequence[str] = (),
 ) -> ShardStream:
     """A stream of ``Batch`` objects from a split of a sequence dataset (``cache_mb``: see
-    ``TrainConfig``), the row groups of ``ranks``; with ``cues``, each batch's ``anchors``
-    for them (found once per row group: ``with_nearest``)."""
+    ``TrainConfig``), the row groups of ``ranks``; with ``cues``, the ``nearest`` points that
+    each batch's ``anchors`` are made of. Each row group is made into inputs and targets once
+    as it is decoded (``prepared``), and what the cache keeps."""
     return ShardStream(
         open_dataset(root, split),
         columns=BATCH_COLUMNS,
         batch_size=batch_size,
         shuffle=shuffle,
         seed=seed,
-        transform=make_batch,  # type: ignore[arg-type]
-        derive=with_nearest(cues) if cues else None,
+        transform=from_prepared,  # type: ignore[arg-type]
+        derive=prepared(cues),
         cache_bytes=int(cache_mb * 1e6),
         rank=ranks.rank,
         world=ranks.world,

@@ -9,8 +9,16 @@ import torch
 
 from pipeline.networks.architectures import build_model
 from pipeline.networks.losses import LossWeights
-from pipeline.networks.targets import Batch, concat_batches, take_points
-from pipeline.shards import DatasetWriter, Provenance
+from pipeline.networks.targets import (
+    BATCH_COLUMNS,
+    Batch,
+    concat_batches,
+    make_batch,
+    take_points,
+    with_nearest,
+)
+from pipeline.shards import DatasetWriter, Provenance, open_dataset
+from pipeline.shards.torch_dataset import ShardStream
 from pipeline.training.loop import TrainConfig, batches, evaluate_loss, iterate_batches, train
 from tests.shards.helpers import DIMS, sample_rows
 
@@ -96,3 +104,30 @@ def test_two_batches_join_sample_by_sample(tmp_path: Path) -> None:
     assert first.anchors.shape == (2, 12, 8, 1, 3)
     assert torch.equal(joined.anchors, torch.cat([first.anchors, second.anchors]))
     assert concat_batches(first, Batch(**{**vars(second), "anchors": None})).anchors is None
+
+
+def test_batches_prepared_once_per_row_group_are_those_made_of_their_rows(tmp_path: Path) -> None:
+    """Training streams make each row group into inputs and targets once, as it is decoded
+    (``targets.prepared``): every batch, of every epoch, is ``make_batch`` of its own rows."""
+    root = _tiny_dataset(tmp_path)
+    cues = ("first", "before")
+    stream = batches(root, "train", 3, True, 5, cache_mb=100.0, cues=cues)
+    rows = ShardStream(
+        open_dataset(root, "train"),
+        columns=BATCH_COLUMNS,
+        batch_size=3,
+        shuffle=True,
+        seed=5,
+        derive=with_nearest(cues),
+    )
+    for epoch in range(2):
+        stream.set_epoch(epoch)
+        rows.set_epoch(epoch)
+        pairs = list(zip(iterate_batches(stream), rows, strict=True))
+        assert len(pairs) == 6
+        for batch, group in pairs:
+            made = vars(make_batch(group))
+            assert made["nearest"] is not None
+            for name, value in vars(batch).items():
+                assert (value is None) == (made[name] is None), name
+                assert value is None or torch.equal(value, made[name]), name
